@@ -1,0 +1,1 @@
+"""pytest-benchmark suites (``make bench``); never part of ``make test``."""

@@ -1,0 +1,58 @@
+"""Turn a pytest-benchmark JSON file into a markdown table of particles per second and the
+fitted cost exponent in N.
+
+    python -m benchmarks.summary reports/bench/benchmarks.json reports/bench/README.md
+"""
+from __future__ import annotations
+
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+
+def summarise(data: dict) -> str:
+    groups = defaultdict(list)
+    for b in data["benchmarks"]:
+        info = b.get("extra_info", {})
+        if "particles" not in info:
+            continue
+        name = b["name"].split("[")[0].removeprefix("test_")
+        groups[(b["fullname"].split("::")[0], name, info.get("phase", name))].append(
+            (info["particles"], b["stats"]["median"], info))
+    mach = data.get("machine_info", {})
+    lines = ["# Benchmarks", "",
+             f"Machine: {mach.get('cpu', {}).get('brand_raw', '?')}, "
+             f"{mach.get('cpu', {}).get('count', '?')} logical CPUs; "
+             f"date {data.get('datetime', '?')}; commit {data.get('commit_info', {}).get('id', '?')[:10]}.",
+             "", "Median of the rounds; rate = particles (or particle-steps) per second.", "",
+             "| suite | phase | N | median time [s] | rate [1/s] | extra |",
+             "|---|---|---|---|---|---|"]
+    fits = []
+    for (suite, name, phase), rows in groups.items():
+        rows.sort()
+        for n, t, info in rows:
+            extra = ", ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}"
+                              for k, v in info.items() if k not in ("particles", "phase"))
+            lines.append(f"| {Path(suite).stem} | {phase} | {n:,} | {t:.4g} | {n / t:.3g} | {extra} |")
+        if len(rows) >= 2:
+            ns = np.array([r[0] for r in rows], float)
+            ts = np.array([r[1] for r in rows], float)
+            p = np.polyfit(np.log(ns), np.log(ts), 1)[0]
+            fits.append(f"| {phase} | {int(ns.min()):,} to {int(ns.max()):,} | {p:.3f} |")
+    lines += ["", "## Cost exponent", "", "Fitted t ~ N^p over the sizes run.", "",
+              "| phase | N range | p |", "|---|---|---|"] + fits
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    argv = argv or sys.argv[1:]
+    src, dst = Path(argv[0]), Path(argv[1])
+    dst.write_text(summarise(json.loads(src.read_text())))
+    print(dst.read_text())
+
+
+if __name__ == "__main__":
+    main()

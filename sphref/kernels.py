@@ -1,0 +1,240 @@
+"""Smoothing kernels W(r, h) in two dimensions.
+
+The paper's kernels are the Gaussian of eq. (12) and the truncated, normalised Gaussian of
+eq. (13), whose gradient is eq. (23).  The Wendland C2 and cubic B-spline kernels sit beside
+them for comparison.  All share one interface:
+
+* ``make_kernel(name, h, R)`` returns a :class:`Kernel` (a namedtuple that numba passes into
+  the hot loops),
+* ``kernel_w(k, r2)`` the value W(r, h) at r^2 = r2,
+* ``kernel_f(k, r2)`` the gradient factor F = (1/r) dW/dr, so grad_a W_ab = F_ab x_ab,
+* ``kernel_dwdr(k, r)`` the radial derivative dW/dr (for plots and tests),
+* ``k.support`` the support radius delta = R h (eq. 11, 13).
+
+The gradient with respect to particle a is ``grad_a W_ab = dW/dr (r_ab) * x_ab / r_ab`` with
+``x_ab = x_a - x_b``; for the Gaussian this is eq. (23), ``(2/h^2) (r_b - r_a) W*_ab``: it
+points from a towards b, since dW/dr <= 0.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+# Kernel identifiers (an int travels into numba; names stay in Python).
+GAUSSIAN = 0             # eq. (12), truncated at R h, not renormalised
+GAUSSIAN_NORMALISED = 1  # eq. (13)
+WENDLAND_C2 = 2          # Wendland (1995); 2D form as in Dehnen & Aly (2012)
+CUBIC_SPLINE = 3         # Monaghan (1992), M4 B-spline
+
+KERNEL_IDS = {
+    "gaussian": GAUSSIAN,
+    "gaussian_normalised": GAUSSIAN_NORMALISED,
+    "wendland_c2": WENDLAND_C2,
+    "cubic_spline": CUBIC_SPLINE,
+}
+KERNEL_NAMES = {v: k for k, v in KERNEL_IDS.items()}
+
+# Compact kernels have their own support radius in units of h.
+_NATIVE_R = {WENDLAND_C2: 2.0, CUBIC_SPLINE: 2.0}
+R_RANGE = (1.5, 5.0)
+
+
+class Kernel(NamedTuple):
+    """A kernel resolved for one smoothing length.
+
+    Attributes
+    ----------
+    kind : int      one of the identifiers above
+    h : float       smoothing length [m]
+    R : float       dimensionless support radius, delta = R h
+    support : float support radius delta [m]
+    norm : float    normalising factor (1/(pi h^2) for eq. 12, 1/K2 for eq. 13, sigma otherwise)
+    cut : float     exp(-R^2), the value subtracted in eq. (13)
+    inv_h2 : float  1 / h^2 [1/m^2]
+    support2 : float delta^2 [m^2]
+    """
+
+    kind: int
+    h: float
+    R: float
+    support: float
+    norm: float
+    cut: float
+    inv_h2: float
+    support2: float
+
+
+def _resolved(kind, h, R, norm, cut) -> Kernel:
+    return Kernel(kind, float(h), float(R), R * h, norm, cut, 1.0 / (h * h), (R * h) ** 2)
+
+
+def gaussian_normalisation_2d(h: float, R: float) -> float:
+    """Eq. (13): K2 = int_S [exp(-q^2) - exp(-R^2)] dS over the disc r <= R h.
+
+    Closed form in 2D: K2 = pi h^2 [1 - (1 + R^2) exp(-R^2)].
+    """
+    return math.pi * h * h * (1.0 - (1.0 + R * R) * math.exp(-R * R))
+
+
+def make_kernel(name: str, h: float, R: float | None = None) -> Kernel:
+    """Resolve a kernel by name for smoothing length ``h`` and support ``R`` (in units of h).
+
+    The Gaussians take any R in R_RANGE (default 3); the compact kernels have R = 2 and refuse
+    another value.
+    """
+    if name not in KERNEL_IDS:
+        raise ValueError(f"kernel={name!r} is unknown; allowed: {sorted(KERNEL_IDS)}")
+    if not (h > 0.0 and math.isfinite(h)):
+        raise ValueError(f"smoothing length h={h!r} must be a positive finite number [m]")
+    kind = KERNEL_IDS[name]
+    if kind in _NATIVE_R:
+        native = _NATIVE_R[kind]
+        if R is not None and abs(R - native) > 1e-12:
+            raise ValueError(f"kernel={name!r} has compact support R = {native}; got R={R}")
+        if kind == WENDLAND_C2:
+            norm = 7.0 / (4.0 * math.pi * h * h)
+        else:
+            norm = 10.0 / (7.0 * math.pi * h * h)
+        return _resolved(kind, h, native, norm, 0.0)
+    R = 3.0 if R is None else float(R)
+    if not (R_RANGE[0] <= R <= R_RANGE[1]):
+        raise ValueError(f"kernel support R={R} is out of range; allowed {R_RANGE[0]} <= R <= {R_RANGE[1]}")
+    if kind == GAUSSIAN:
+        norm = 1.0 / (math.pi * h * h)  # Eq. (12)
+    else:
+        norm = 1.0 / gaussian_normalisation_2d(h, R)  # Eq. (13)
+    return _resolved(kind, h, R, norm, math.exp(-R * R))
+
+
+# The hot loops pass r^2 = |x_ab|^2: the Gaussians need no square root at all.
+# Each kernel gives its value W(r) and its gradient factor F(r) = (1/r) dW/dr, so that
+# grad_a W_ab = F_ab x_ab with x_ab = x_a - x_b.
+
+@njit(cache=True)
+def gaussian(k, r2):
+    """Eq. (12): Gaussian kernel W = exp(-q^2) / (pi h^2), q = r/h, truncated at r = R h.
+
+    Notes
+    -----
+    Truncation without renormalisation leaves int W dS = 1 - exp(-R^2) and a jump at r = R h;
+    eq. (13) repairs both.
+    """
+    if r2 > k.support2:
+        return 0.0
+    return k.norm * math.exp(-r2 * k.inv_h2)  # Eq. (12)
+
+
+@njit(cache=True)
+def gaussian_normalised(k, r2):
+    """Eq. (13): truncated, normalised Gaussian W_N = [exp(-q^2) - exp(-R^2)] / K2."""
+    if r2 > k.support2:
+        return 0.0
+    return k.norm * (math.exp(-r2 * k.inv_h2) - k.cut)  # Eq. (13)
+
+
+@njit(cache=True)
+def gaussian_f(k, r2):
+    """Eq. (23): gradient factor of the Gaussians (12) and (13), F = (1/r) dW/dr = -(2/h^2) W*.
+
+    grad_a W_ab = F x_ab = (2/h^2)(r_b - r_a) W*_ab, with W* = norm exp(-q^2) of eq. (22) (K2
+    the denominator of eq. 13, or pi h^2 for eq. 12); the constant exp(-R^2) has no derivative.
+    """
+    if r2 > k.support2:
+        return 0.0
+    return -2.0 * k.inv_h2 * k.norm * math.exp(-r2 * k.inv_h2)  # Eq. (23)
+
+
+@njit(cache=True)
+def wendland_c2(k, r2):
+    """Wendland C2 kernel in 2D: W = 7/(4 pi h^2) (1 - q/2)^4 (2 q + 1), 0 <= q <= 2.
+
+    References: Wendland (1995), Adv. Comput. Math. 4, 389; Dehnen & Aly (2012), MNRAS 425, 1068.
+    """
+    if r2 >= k.support2:
+        return 0.0
+    q = math.sqrt(r2 * k.inv_h2)
+    t = 1.0 - 0.5 * q
+    return k.norm * t * t * t * t * (2.0 * q + 1.0)
+
+
+@njit(cache=True)
+def wendland_c2_f(k, r2):
+    """Gradient factor of the Wendland C2 kernel: F = (1/r) dW/dr = -5 (1 - q/2)^3 norm / h^2."""
+    if r2 >= k.support2:
+        return 0.0
+    q = math.sqrt(r2 * k.inv_h2)
+    t = 1.0 - 0.5 * q
+    return -5.0 * t * t * t * k.norm * k.inv_h2
+
+
+@njit(cache=True)
+def cubic_spline(k, r2):
+    """Cubic B-spline (M4) kernel of Monaghan (1992), 2D normalisation 10/(7 pi h^2).
+
+    W = sigma (1 - 3/2 q^2 + 3/4 q^3) for q < 1, sigma (2 - q)^3 / 4 for 1 <= q < 2.
+    """
+    if r2 >= k.support2:
+        return 0.0
+    q = math.sqrt(r2 * k.inv_h2)
+    if q < 1.0:
+        return k.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    t = 2.0 - q
+    return k.norm * 0.25 * t * t * t
+
+
+@njit(cache=True)
+def cubic_spline_f(k, r2):
+    """Gradient factor of the cubic B-spline, F = (1/r) dW/dr (finite at r = 0: -3 sigma/h^2)."""
+    if r2 >= k.support2:
+        return 0.0
+    q = math.sqrt(r2 * k.inv_h2)
+    if q < 1.0:
+        return k.norm * (-3.0 + 2.25 * q) * k.inv_h2
+    t = 2.0 - q
+    return -0.75 * k.norm * t * t * k.inv_h2 / q
+
+
+@njit(cache=True)
+def kernel_w(k, r2):
+    """W of the kernel ``k`` (any kind) at squared distance r2."""
+    if k.kind == GAUSSIAN:
+        return gaussian(k, r2)
+    if k.kind == GAUSSIAN_NORMALISED:
+        return gaussian_normalised(k, r2)
+    if k.kind == WENDLAND_C2:
+        return wendland_c2(k, r2)
+    return cubic_spline(k, r2)
+
+
+@njit(cache=True)
+def kernel_f(k, r2):
+    """Gradient factor F = (1/r) dW/dr of the kernel ``k`` at squared distance r2."""
+    if k.kind == GAUSSIAN or k.kind == GAUSSIAN_NORMALISED:
+        return gaussian_f(k, r2)
+    if k.kind == WENDLAND_C2:
+        return wendland_c2_f(k, r2)
+    return cubic_spline_f(k, r2)
+
+
+@njit(cache=True)
+def kernel_dwdr(k, r):
+    """dW/dr of the kernel ``k`` at distance r; zero outside the support."""
+    return kernel_f(k, r * r) * r
+
+
+@njit(cache=True)
+def grad_w(k, dx, dy):
+    """grad_a W_ab = F_ab x_ab for the separation x_ab = (dx, dy); eq. (23) for the Gaussians."""
+    f = kernel_f(k, dx * dx + dy * dy)
+    return f * dx, f * dy
+
+
+def evaluate(k: Kernel, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """W and dW/dr on an array of distances (for plots and tests)."""
+    r = np.asarray(r, dtype=np.float64)
+    w = np.array([kernel_w(k, float(ri) ** 2) for ri in r.ravel()]).reshape(r.shape)
+    d = np.array([kernel_dwdr(k, float(ri)) for ri in r.ravel()]).reshape(r.shape)
+    return w, d

@@ -1,0 +1,28 @@
+"""Particle lattices: the initial particle layouts of scenes and verification cases."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def square_lattice(x_range, y_range, dx: float):
+    """Particles at the cell centres of a square lattice of spacing ``dx`` filling the box.
+
+    Returns flat arrays (x, y); the box [x0, x1] x [y0, y1] holds round((x1-x0)/dx) columns.
+    """
+    nx = int(round((x_range[1] - x_range[0]) / dx))
+    ny = int(round((y_range[1] - y_range[0]) / dx))
+    if nx < 1 or ny < 1:
+        raise ValueError(f"box {x_range} x {y_range} holds no particle at dx={dx}")
+    xs = x_range[0] + (np.arange(nx) + 0.5) * dx
+    ys = y_range[0] + (np.arange(ny) + 0.5) * dx
+    X, Y = np.meshgrid(xs, ys)
+    return X.ravel(), Y.ravel()
+
+
+def perturb(x, y, dx: float, fraction: float, seed: int = 12345):
+    """Displace each coordinate by a uniform random amount in [-fraction dx, +fraction dx]."""
+    if fraction == 0.0:
+        return x.copy(), y.copy()
+    rng = np.random.default_rng(seed)
+    return (x + rng.uniform(-fraction, fraction, x.size) * dx,
+            y + rng.uniform(-fraction, fraction, y.size) * dx)

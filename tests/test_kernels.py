@@ -1,0 +1,94 @@
+"""Kernel properties against independent answers (quadrature, finite differences, symmetry)."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from sphref.kernels import (KERNEL_IDS, evaluate, gaussian_normalisation_2d, grad_w, kernel_dwdr,
+                            kernel_w, make_kernel)
+
+H = 0.013
+GAUSSIANS = [("gaussian", R) for R in (2.0, 2.5, 3.0)] + [("gaussian_normalised", R) for R in (2.0, 2.5, 3.0)]
+COMPACT = [("wendland_c2", None), ("cubic_spline", None)]
+
+
+def integral(k):
+    """int W dS over the plane, by adaptive quadrature in r."""
+    val, _ = quad(lambda r: 2.0 * math.pi * r * kernel_w(k, r * r), 0.0, k.support, limit=200,
+                  epsabs=1e-14, epsrel=1e-12)
+    return val
+
+
+@pytest.mark.parametrize("name,R", [g for g in GAUSSIANS if g[0] == "gaussian_normalised"] + COMPACT)
+def test_unity_by_quadrature(name, R):
+    assert integral(make_kernel(name, H, R)) == pytest.approx(1.0, abs=1e-10)
+
+
+@pytest.mark.parametrize("R", [2.0, 2.5, 3.0])
+def test_plain_gaussian_misses_exp_minus_R2(R):
+    # Eq. (12) truncated at R h keeps 1 - exp(-R^2) of its mass
+    assert integral(make_kernel("gaussian", H, R)) == pytest.approx(1.0 - math.exp(-R * R), rel=1e-10)
+
+
+@pytest.mark.parametrize("h,R", [(0.01, 2.0), (0.3, 3.0), (1.0, 4.5)])
+def test_closed_form_normalisation_against_numerical_integral(h, R):
+    num, _ = quad(lambda r: 2 * math.pi * r * (math.exp(-(r / h) ** 2) - math.exp(-R * R)), 0, R * h,
+                  epsabs=0, epsrel=1e-13)
+    assert gaussian_normalisation_2d(h, R) == pytest.approx(num, rel=1e-11)
+
+
+@pytest.mark.parametrize("name,R", GAUSSIANS + COMPACT)
+def test_nonnegative_and_monotone(name, R):
+    k = make_kernel(name, H, R)
+    r = np.linspace(0.0, 1.2 * k.support, 2001)
+    w, d = evaluate(k, r)
+    assert np.all(w >= 0.0)
+    assert np.all(d <= 0.0)
+    assert np.all(np.diff(w) <= 1e-15 * w.max())
+    assert np.all(w[r > k.support] == 0.0)
+
+
+@pytest.mark.parametrize("name,R", GAUSSIANS + COMPACT)
+def test_derivative_against_finite_difference(name, R):
+    k = make_kernel(name, H, R)
+    r = np.linspace(0.05, 0.95, 37) * k.support
+    eps = 1e-7 * k.h
+    fd = np.array([(kernel_w(k, (ri + eps) ** 2) - kernel_w(k, (ri - eps) ** 2)) / (2 * eps) for ri in r])
+    _, d = evaluate(k, r)
+    assert np.allclose(d, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
+@pytest.mark.parametrize("name,R", GAUSSIANS + COMPACT)
+def test_gradient_antisymmetric_and_eq23(name, R, rng):
+    k = make_kernel(name, H, R)
+    for _ in range(20):
+        dx, dy = rng.uniform(-0.7, 0.7, 2) * k.support
+        r = math.hypot(dx, dy)
+        gab = np.array(grad_w(k, dx, dy))
+        gba = np.array(grad_w(k, -dx, -dy))
+        assert np.allclose(gab, -gba, rtol=0, atol=1e-300)
+        if name.startswith("gaussian"):
+            # Eq. (23): grad_a W_ab = (2/h^2)(r_b - r_a) W*, W* = norm exp(-q^2)
+            wstar = k.norm * math.exp(-(r / k.h) ** 2)
+            assert np.allclose(gab, 2.0 / k.h ** 2 * np.array([-dx, -dy]) * wstar, rtol=1e-13)
+
+
+def test_gradient_points_towards_b():
+    k = make_kernel("gaussian_normalised", 1.0, 3.0)
+    gx, gy = grad_w(k, -0.5, 0.0)  # b lies at +x of a
+    assert gx > 0.0 and gy == 0.0
+
+
+def test_kernel_by_name_and_errors():
+    assert set(KERNEL_IDS) == {"gaussian", "gaussian_normalised", "wendland_c2", "cubic_spline"}
+    with pytest.raises(ValueError, match="kernel='quintic'"):
+        make_kernel("quintic", 1.0)
+    with pytest.raises(ValueError, match="R=9"):
+        make_kernel("gaussian", 1.0, 9.0)
+    with pytest.raises(ValueError, match="compact support R = 2.0"):
+        make_kernel("wendland_c2", 1.0, 3.0)
+    with pytest.raises(ValueError, match="smoothing length"):
+        make_kernel("gaussian", -1.0, 3.0)
+    assert make_kernel("gaussian", 2.0, 3.0).support == 6.0
+    assert kernel_dwdr(make_kernel("cubic_spline", 1.0), 2.5) == 0.0

@@ -1,0 +1,1 @@
+"""sphref verification: cases with exact answers, the harness that judges them, reports."""

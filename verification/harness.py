@@ -1,0 +1,206 @@
+"""The verification harness: a case is declared as data, run over its resolution ladder, and
+judged against expectations that carry their physical reason.
+
+A :class:`Case` names the equations it exercises, states one requirement sentence, gives the
+exact solution as a plain function, the observable, the resolution ladder per tier, the norm,
+and its :class:`Expect` rows (tolerances or orders, each with its reason).  ``measure(method,
+variant, resolution)`` returns the error norms of one run; the harness times it, adds the
+observed order between consecutive rungs and gives each method its verdict:
+
+* ``PASS``       every expectation of the method holds;
+* ``DEVIATES``   the method misses the exact answer by the amount its formula predicts (an
+                 expectation marked ``deviation=True``), and nothing else fails: a finding;
+* ``FAIL``       an expectation does not hold.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+PASS, DEVIATES, FAIL = "PASS", "DEVIATES", "FAIL"
+
+
+@dataclass(frozen=True)
+class Expect:
+    """One expectation of a method.
+
+    kind: ``at_most`` (metric <= value on every selected row, or at the finest rung when
+    ``at='finest'``), ``order_at_least`` / ``order_at_most`` (observed order of the finest
+    pair of rungs), ``close_to`` (|metric / value - 1| <= rtol on every selected row).
+    ``where`` selects rows by variant columns; ``value`` may be a function of the row for
+    ``close_to`` and ``at_most`` (a prediction from the formula).
+    """
+
+    method: str
+    metric: str
+    kind: str
+    value: float | Callable
+    reason: str
+    where: dict = field(default_factory=dict)
+    at: str = "all"
+    rtol: float = 0.1
+    deviation: bool = False
+
+
+@dataclass(frozen=True)
+class Case:
+    """A verification case, declared as data (STYLE.md)."""
+
+    name: str
+    title: str
+    equations: tuple[str, ...]
+    requirement: str
+    exact: Callable
+    observable: str
+    norm: str
+    methods: tuple[str, ...]
+    variants: tuple[dict, ...]
+    ladder: dict
+    resolution: str
+    spacing: Callable[[float], float]
+    metrics: tuple[str, ...]
+    expectations: tuple[Expect, ...]
+    measure: Callable[[str, dict, float], dict]
+    theory: str = ""
+    plot_where: dict = field(default_factory=dict)
+    headline: tuple | None = None  # (metric, where) whose finest-pair order the summary quotes
+    findings: Callable[[pd.DataFrame], list[str]] | None = None
+
+
+@dataclass
+class Result:
+    case: Case
+    tier: str
+    table: pd.DataFrame
+    verdicts: dict[str, str]
+    checks: pd.DataFrame
+    findings: list[str]
+
+
+def _select(df: pd.DataFrame, method: str, where: dict) -> pd.DataFrame:
+    mask = df["method"] == method
+    for key, val in where.items():
+        if isinstance(val, (list, tuple, set)):
+            mask &= df[key].isin(list(val))
+        else:
+            mask &= df[key] == val
+    return df[mask]
+
+
+def observed_orders(df: pd.DataFrame, case: Case) -> pd.DataFrame:
+    """Add ``order_<metric>`` = log(e_{i-1}/e_i) / log(s_{i-1}/s_i) between consecutive rungs."""
+    keys = ["method"] + [k for k in case.variants[0]]
+    df = df.sort_values(keys + ["resolution"]).reset_index(drop=True)
+    for metric in case.metrics:
+        col = np.full(len(df), np.nan)
+        for _, grp in df.groupby(keys, sort=False):
+            idx = grp.index.to_numpy()
+            e = grp[metric].to_numpy(dtype=float)
+            s = grp["spacing"].to_numpy(dtype=float)
+            for i in range(1, len(idx)):
+                if e[i - 1] > 0 and e[i] > 0 and s[i - 1] != s[i]:
+                    col[idx[i]] = math.log(e[i - 1] / e[i]) / math.log(s[i - 1] / s[i])
+        df[f"order_{metric}"] = col
+    return df
+
+
+def _check(df: pd.DataFrame, ex: Expect) -> tuple[bool, str]:
+    rows = _select(df, ex.method, ex.where)
+    if rows.empty:
+        return False, "no rows selected"
+    if ex.kind in ("order_at_least", "order_at_most"):
+        # the observed order of each selected variant's finest pair of rungs
+        col = f"order_{ex.metric}"
+        keys = [c for c in rows.columns if c.startswith("v_")] or ["method"]
+        finest = rows.loc[rows.groupby(keys, sort=False)["resolution"].idxmax()]
+        vals = finest[col].dropna().to_numpy()
+        if vals.size == 0:
+            return False, "no observed order (one rung only)"
+        if ex.kind == "order_at_least":
+            return bool(np.all(vals >= ex.value)), f"finest-pair order min {vals.min():.3g} (need >= {ex.value})"
+        return bool(np.all(vals <= ex.value)), f"finest-pair order max {vals.max():.3g} (need <= {ex.value})"
+    if ex.at == "finest":
+        rows = rows[rows["resolution"] == rows["resolution"].max()]
+    vals = rows[ex.metric].to_numpy(dtype=float)
+    if callable(ex.value):
+        target = np.array([ex.value(r) for _, r in rows.iterrows()], dtype=float)
+    else:
+        target = np.full(len(vals), float(ex.value))
+    if ex.kind == "at_most":
+        ok = bool(np.all(vals <= target))
+        worst = int(np.argmax(vals - target))
+        return ok, f"max {vals.max():.3g} (limit {target[worst]:.3g} at the worst row)"
+    if ex.kind == "close_to":
+        rel = np.abs(vals / target - 1.0)
+        ok = bool(np.all(rel <= ex.rtol))
+        return ok, f"max |measured/predicted - 1| = {rel.max():.3g} (allowed {ex.rtol})"
+    raise ValueError(f"Expect.kind={ex.kind!r} is unknown")
+
+
+def judge(df: pd.DataFrame, case: Case) -> tuple[dict[str, str], pd.DataFrame]:
+    rows = []
+    for ex in case.expectations:
+        ok, detail = _check(df, ex)
+        rows.append(dict(method=ex.method, metric=ex.metric, kind=ex.kind,
+                         where=", ".join(f"{k[2:] if k.startswith('v_') else k}={v}"
+                                         for k, v in ex.where.items()) or "all",
+                         ok=ok, deviation=ex.deviation, detail=detail, reason=ex.reason))
+    checks = pd.DataFrame(rows)
+    verdicts = {}
+    for method in case.methods:
+        mine = checks[checks["method"] == method]
+        if mine.empty:
+            verdicts[method] = "NOT JUDGED"
+        elif not mine["ok"].all():
+            verdicts[method] = FAIL
+        elif mine["deviation"].any():
+            verdicts[method] = DEVIATES
+        else:
+            verdicts[method] = PASS
+    return verdicts, checks
+
+
+def run_case(case: Case, tier: str = "full", progress: bool = True) -> Result:
+    """Run every method x variant x resolution of ``case`` on the ladder of ``tier``."""
+    if tier not in case.ladder:
+        raise ValueError(f"tier={tier!r} is unknown for case {case.name}; allowed {sorted(case.ladder)}")
+    ladder = case.ladder[tier]
+    jobs = list(itertools.product(case.methods, case.variants, ladder))
+    records = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(jobs), desc=f"{case.name} [{tier}]", unit="run", leave=False)
+    for method, variant, res in jobs:
+        t0 = time.perf_counter()
+        metrics = case.measure(method, variant, res)
+        wall = time.perf_counter() - t0
+        rec = {"method": method}
+        rec.update({f"v_{k}": v for k, v in variant.items()})
+        rec.update(resolution=res, spacing=case.spacing(res), wall_s=wall)
+        rec.update(metrics)
+        records.append(rec)
+        if bar is not None:
+            bar.update()
+    if bar is not None:
+        bar.close()
+    df = pd.DataFrame.from_records(records)
+    df = observed_orders(df, _prefixed(case))
+    verdicts, checks = judge(df, _prefixed(case))
+    findings = case.findings(df) if case.findings else []
+    return Result(case, tier, df, verdicts, checks, findings)
+
+
+def _prefixed(case: Case) -> Case:
+    """The case with variant keys and ``where`` filters in the table's ``v_`` columns."""
+    from dataclasses import replace
+    variants = tuple({f"v_{k}": v for k, v in var.items()} for var in case.variants)
+    exps = tuple(replace(e, where={f"v_{k}": v for k, v in e.where.items()})
+                 for e in case.expectations)
+    return replace(case, variants=variants, expectations=exps)

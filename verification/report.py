@@ -1,0 +1,182 @@
+"""Reports of verification runs: CSV tables, markdown, plots and the summary page.
+
+Reports are build artefacts (STYLE.md): written by ``make verify`` / ``make verify-quick`` only,
+each stamped with the commit, date, versions and tier.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import platform
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .harness import Result
+
+ROOT = Path(__file__).resolve().parent.parent
+REPORTS = ROOT / "reports"
+
+
+def provenance() -> dict:
+    """Commit, date and versions for a report header."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "sphref", "verification"],
+                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
+        if dirty:
+            commit += "+dirty"
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    import numba
+    import scipy
+    return {
+        "commit": commit,
+        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "scipy": scipy.__version__,
+        "pandas": pd.__version__,
+    }
+
+
+def _fmt(df: pd.DataFrame) -> str:
+    return df.to_markdown(index=False, floatfmt=".3g") if _has_tabulate() else _plain_md(df)
+
+
+def _has_tabulate() -> bool:
+    try:
+        import tabulate  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+def _plain_md(df: pd.DataFrame) -> str:
+    def cell(v):
+        if isinstance(v, (float, np.floating)):
+            return "" if np.isnan(v) else f"{v:.3g}"
+        return str(v)
+    head = "| " + " | ".join(str(c) for c in df.columns) + " |"
+    sep = "|" + "|".join("---" for _ in df.columns) + "|"
+    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, sep] + body)
+
+
+def plot_case(res: Result, path: Path) -> None:
+    """Error against resolution (with reference slopes) and error against wall time."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    case, df = res.case, res.table
+    sel = df
+    for key, val in case.plot_where.items():
+        col = f"v_{key}"
+        sel = sel[sel[col].isin(val if isinstance(val, (list, tuple)) else [val])]
+    vcols = [c for c in df.columns if c.startswith("v_")]
+    nm = len(case.metrics)
+    fig, axes = plt.subplots(2, nm, figsize=(5.2 * nm, 8.5), squeeze=False)
+    for j, metric in enumerate(case.metrics):
+        ax, axt = axes[0, j], axes[1, j]
+        for key, grp in sel.groupby(["method"] + vcols, sort=False):
+            label = " ".join(str(k) for k in (key if isinstance(key, tuple) else (key,)))
+            g = grp.sort_values("resolution")
+            e = g[metric].to_numpy(dtype=float)
+            e = np.where(e > 0, e, np.nan)
+            ax.loglog(g["spacing"], e, "o-", ms=3, lw=1, label=label)
+            axt.loglog(g["wall_s"], e, "o-", ms=3, lw=1)
+        s = np.sort(sel["spacing"].unique())
+        if s.size > 1:
+            finite = sel[metric][sel[metric] > 0]
+            if not finite.empty:
+                e0 = float(np.nanmedian(finite))
+                for p, ls in ((1, ":"), (2, "--")):
+                    ax.loglog(s, e0 * (s / s[-1]) ** p, "k" + ls, lw=0.8, label=f"slope {p}")
+        ax.set_xlabel(f"spacing = 1 / ({case.resolution})")
+        ax.set_ylabel(metric)
+        ax.set_title(f"{case.name}: {metric}")
+        ax.invert_xaxis()
+        axt.set_xlabel("wall time [s]")
+        axt.set_ylabel(metric)
+        axt.set_title("error against wall time")
+        ax.grid(True, which="both", alpha=0.3)
+        axt.grid(True, which="both", alpha=0.3)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.012 * (len(labels) // 4), 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_case(res: Result, outdir: Path | None = None) -> Path:
+    """Write ``<case>.csv``, ``<case>.md``, ``<case>.png`` and ``<case>.json`` (verdicts)."""
+    outdir = Path(outdir or REPORTS / "verification")
+    outdir.mkdir(parents=True, exist_ok=True)
+    case, df = res.case, res.table
+    prov = provenance()
+    df.to_csv(outdir / f"{case.name}.csv", index=False)
+    plot_case(res, outdir / f"{case.name}.png")
+    lines = [f"# {case.title}", "",
+             f"*case* `{case.name}` · *tier* {res.tier} · *commit* {prov['commit']} · {prov['date']}"
+             f" · numpy {prov['numpy']}, numba {prov['numba']}", "",
+             f"**Requirement.** {case.requirement}", "",
+             f"**Equations.** {', '.join(case.equations)}", "",
+             f"**Observable.** {case.observable}  **Norm.** {case.norm}  "
+             f"**Ladder** ({case.resolution}): {list(case.ladder[res.tier])}", ""]
+    if case.theory:
+        lines += ["## What theory predicts", "", case.theory.strip(), ""]
+    lines += ["## Verdicts", "", _fmt(pd.DataFrame(
+        [{"method": m, "verdict": v} for m, v in res.verdicts.items()])), "",
+        "## Checks", "", _fmt(res.checks), ""]
+    if res.findings:
+        lines += ["## Findings", ""] + [f"- {f}" for f in res.findings] + [""]
+    lines += [f"![{case.name}]({case.name}.png)", "", "## Table", "",
+              _fmt(df.drop(columns=["spacing"])), ""]
+    (outdir / f"{case.name}.md").write_text("\n".join(lines))
+    summary = {"case": case.name, "title": case.title, "tier": res.tier,
+               "requirement": case.requirement, "verdicts": res.verdicts,
+               "orders": _finest_orders(res), **prov}
+    (outdir / f"{case.name}.json").write_text(json.dumps(summary, indent=1))
+    return outdir
+
+
+def _finest_orders(res: Result) -> dict:
+    """Observed order at the finest pair of rungs of the case's headline selection, per method."""
+    if res.case.headline is None:
+        return {m: None for m in res.case.methods}
+    metric, where = res.case.headline
+    df = res.table
+    for key, val in where.items():
+        df = df[df[f"v_{key}"] == val]
+    col = f"order_{metric}"
+    out = {}
+    for method, grp in df.groupby("method"):
+        top = grp[grp["resolution"] == grp["resolution"].max()][col].dropna()
+        out[method] = None if top.empty else float(np.median(top))
+    return out
+
+
+def write_summary(outdir: Path | None = None) -> Path:
+    """``reports/verification.md``: one row per case and method, from the cases' JSON files."""
+    outdir = Path(outdir or REPORTS / "verification")
+    rows = []
+    for f in sorted(outdir.glob("*.json")):
+        s = json.loads(f.read_text())
+        for method, verdict in s["verdicts"].items():
+            order = s["orders"].get(method)
+            rows.append({"case": s["case"], "method": method, "requirement": s["requirement"],
+                         "observed order (headline, finest pair)": "n/a" if order is None else f"{order:.2f}",
+                         "verdict": verdict, "tier": s["tier"], "commit": s["commit"],
+                         "date": s["date"]})
+    path = outdir.parent / f"{outdir.name}.md"
+    text = ["# Verification summary", "",
+            "Written by `make verify` (tier full) or `make verify-quick`; one row per case and "
+            "method. Each case's report is in `verification/<case>.md`.", ""]
+    text.append(_plain_md(pd.DataFrame(rows)) if rows else "(no cases run)")
+    path.write_text("\n".join(text) + "\n")
+    return path
