@@ -12,6 +12,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
+RUN_DIR ?= runs/dam_break-$(shell date +%Y%m%d-%H%M%S)
+run: $(STAMP)            ## the main job: the dam-break scene into a new run directory
+	$(VENV)/bin/sphref run dam_break --out $(RUN_DIR)
+
 test: $(STAMP)           ## the test suite (what CI runs)
 	$(PY) -m pytest -q
 

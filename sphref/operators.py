@@ -61,13 +61,13 @@ def _kernel_sums(xq, yq, x, y, V, start, index, k, box):
 
 
 @njit(cache=True, parallel=True)
-def _summation_density(x, y, m, start, index, k, box):
-    rho = np.zeros(x.shape[0])
-    for a in prange(x.shape[0]):
+def _summation_density(xq, yq, x, y, m, start, index, k, box):
+    rho = np.zeros(xq.shape[0])
+    for a in prange(xq.shape[0]):
         s = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            _, _, r2 = _pair(x[a], y[a], x[b], y[b], box)
+            _, _, r2 = _pair(xq[a], yq[a], x[b], y[b], box)
             s += m[b] * kernel_w(k, r2)  # Eq. (16)
         rho[a] = s
     return rho
@@ -196,9 +196,14 @@ def shepard_interpolate(nb: Neighbours, xq, yq, x, y, m, rho, f, k, box: Box = O
     return num / np.where(den > 0.0, den, np.inf)
 
 
-def summation_density(nb: Neighbours, x, y, m, k, box: Box = OPEN):
-    """Eq. (16): summation density rho_a = sum_b m_b W_ab (the particle's own term included)."""
-    return _summation_density(x, y, m, *_rows(nb), k, box)
+def summation_density(nb: Neighbours, x, y, m, k, box: Box = OPEN, xq=None, yq=None):
+    """Eq. (16): summation density rho_a = sum_b m_b W_ab (the particle's own term included).
+
+    The queries a are the sources themselves unless (xq, yq) are given.
+    """
+    xq = x if xq is None else np.asarray(xq, float)
+    yq = y if yq is None else np.asarray(yq, float)
+    return _summation_density(xq, yq, x, y, m, *_rows(nb), k, box)
 
 
 def gradient_symmetric(nb: Neighbours, x, y, m, rho, f, k, box: Box = OPEN):

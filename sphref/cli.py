@@ -1,0 +1,98 @@
+"""The command line: ``sphref run SCENE``, ``sphref scenes``, ``sphref resume DIR``."""
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from pathlib import Path
+
+from .scene import SCENES, build_scene
+
+
+def parse_sets(items) -> dict:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r} must be name=value")
+        name, value = item.split("=", 1)
+        out[name.strip()] = value.strip()
+    return out
+
+
+def read_config(path) -> dict:
+    """A TOML file of parameters: top-level keys, or a [parameters] table."""
+    doc = tomllib.loads(Path(path).read_text())
+    return dict(doc.get("parameters", doc))
+
+
+def cmd_scenes(args) -> int:
+    from . import scenes  # noqa: F401
+    for name, spec in sorted(SCENES.items()):
+        print(f"{name}\n    {spec.doc.splitlines()[0] if spec.doc else ''}")
+        own = {p.name for p in spec.params}
+        for p in sorted(spec.all_params().values(), key=lambda p: (p.name not in own, p.name)):
+            print(f"    {p.name:<16} = {p.default!r:<22} [{p.unit}]  {p.doc}; {p.allowed()}")
+        print()
+    return 0
+
+
+def cmd_run(args) -> int:
+    from .run import Runner
+    overrides = {}
+    if args.config:
+        overrides.update(read_config(args.config))
+    overrides.update(parse_sets(args.set))
+    if args.t_end is not None:
+        overrides["t_end"] = args.t_end
+    scene = build_scene(args.scene, overrides)
+    out = Path(args.out) if args.out else Path("runs") / args.scene
+    runner = Runner(scene, out)
+    runner.start(force=args.force)
+    print(f"sphref: {scene.name}, {scene.fluid.n} fluid particles, c0 = {scene.c0:.3g} m/s, "
+          f"dx = {scene.dx:.4g} m -> {out}")
+    res = runner.run(progress=not args.quiet)
+    print(f"sphref: finished t = {res.t:.4g} s in {res.step} steps, {res.wall_s:.1f} s wall")
+    return 0
+
+
+def cmd_resume(args) -> int:
+    from .run import resume
+    res = resume(Path(args.dir), args.t_end, progress=not args.quiet)
+    print(f"sphref: resumed run finished t = {res.t:.4g} s, step {res.step}")
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="sphref", description="2D SPH reference solver")
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scene into a run directory")
+    r.add_argument("scene")
+    r.add_argument("--set", action="append", metavar="NAME=VALUE", help="set a parameter")
+    r.add_argument("--config", help="TOML file of parameters")
+    r.add_argument("--out", help="run directory (default runs/SCENE)")
+    r.add_argument("--t-end", type=float, help="end time [s]")
+    r.add_argument("--force", action="store_true", help="overwrite an existing run directory")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=cmd_run)
+    s = sub.add_parser("scenes", help="list the scenes with their parameters")
+    s.set_defaults(func=cmd_scenes)
+    c = sub.add_parser("resume", help="continue a run from its checkpoint")
+    c.add_argument("dir")
+    c.add_argument("--t-end", type=float, help="new end time [s]")
+    c.add_argument("--quiet", action="store_true")
+    c.set_defaults(func=cmd_resume)
+    args = ap.parse_args(argv)
+    from .run import InstabilityError
+    try:
+        return args.func(args)
+    except (ValueError, FileExistsError, FileNotFoundError) as err:
+        print(f"sphref: error: {err}", file=sys.stderr)
+        return 2
+    except InstabilityError as err:
+        print(f"sphref: {err}; the last good state is in last_good.npz and "
+              f"snapshots/last_good.* of the run directory", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""Run outputs: the resolved scene (TOML), the series (CSV), snapshots (npz and VTK), the
+checkpoint from which a run resumes, and the run's status."""
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from .particles import Fluid
+
+SCENE_FILE = "scene.toml"
+SERIES_FILE = "series.csv"
+CHECKPOINT_FILE = "checkpoint.npz"
+STATUS_FILE = "status.json"
+SNAPSHOT_DIR = "snapshots"
+
+
+def _plain(v):
+    if isinstance(v, (np.floating,)):
+        return float(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, tuple):
+        return [_plain(x) for x in v]
+    return v
+
+
+def write_scene(run_dir: Path, scene, resolved: dict) -> None:
+    doc = {"scene": {"name": scene.name},
+           "parameters": {k: _plain(v) for k, v in scene.params.items()},
+           "resolved": {k: _plain(v) for k, v in resolved.items()}}
+    (run_dir / SCENE_FILE).write_text(tomli_w.dumps(doc))
+
+
+def read_scene(run_dir: Path) -> dict:
+    return tomllib.loads((Path(run_dir) / SCENE_FILE).read_text())
+
+
+def particle_fields(fluid: Fluid, p: np.ndarray) -> dict:
+    return {"pid": fluid.pid, "x": fluid.x, "y": fluid.y, "u": fluid.u, "v": fluid.v,
+            "rho": fluid.rho, "m": fluid.m, "p": p}
+
+
+def write_snapshot(run_dir: Path, index: int, t: float, step: int, fluid: Fluid,
+                   p: np.ndarray, name: str | None = None) -> Path:
+    """One snapshot as ``.npz`` (every field) and ``.vtu`` (ParaView), plus an index row."""
+    import meshio
+    d = Path(run_dir) / SNAPSHOT_DIR
+    d.mkdir(exist_ok=True)
+    stem = name or f"snap_{index:05d}"
+    fields = particle_fields(fluid, p)
+    np.savez(d / f"{stem}.npz", t=t, step=step, **fields)
+    pts = np.column_stack([fluid.x, fluid.y, np.zeros(fluid.n)])
+    data = {k: np.asarray(v, dtype=np.float64) for k, v in fields.items() if k not in ("x", "y")}
+    data["velocity"] = np.column_stack([fluid.u, fluid.v, np.zeros(fluid.n)])
+    mesh = meshio.Mesh(pts, [("vertex", np.arange(fluid.n).reshape(-1, 1))], point_data=data)
+    mesh.write(d / f"{stem}.vtu")
+    index_file = d / "index.csv"
+    if not index_file.exists():
+        index_file.write_text("t,step,file\n")
+    with index_file.open("a") as fh:
+        fh.write(f"{t!r},{step},{stem}\n")
+    return d / f"{stem}.npz"
+
+
+def write_checkpoint(path: Path, fluid: Fluid, clock: dict) -> None:
+    tmp = Path(path).with_suffix(".tmp.npz")
+    np.savez(tmp, **fluid.arrays(), **{f"clock_{k}": v for k, v in clock.items()})
+    tmp.replace(path)
+
+
+def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
+    with np.load(path) as z:
+        fluid = Fluid(**{k: z[k].copy() for k in ("x", "y", "u", "v", "rho", "m", "pid")})
+        clock = {k[6:]: z[k].item() for k in z.files if k.startswith("clock_")}
+    return fluid, clock
+
+
+def write_status(run_dir: Path, **status) -> None:
+    (Path(run_dir) / STATUS_FILE).write_text(json.dumps(status, indent=1, default=str))
+
+
+def read_status(run_dir: Path) -> dict:
+    path = Path(run_dir) / STATUS_FILE
+    return json.loads(path.read_text()) if path.exists() else {}

@@ -1,0 +1,90 @@
+"""Particle data: flat NumPy arrays grouped in small dataclasses, and the particle kinds."""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from enum import IntEnum
+
+import numpy as np
+
+
+class Kind(IntEnum):
+    """What a particle is; travels as int8 in the arrays."""
+
+    FLUID = 0
+    WALL_MIRROR = 1     # mirror of a fluid particle across a fixed straight wall (Fig. 1)
+    PISTON_MIRROR = 2   # mirror across a moving wall
+    CYLINDER = 3        # virtual particle of the cylinder boundary (eq. 31)
+
+
+@dataclass
+class Fluid:
+    """The state that the time integrator advances (eqs. 49, 54-55).
+
+    ``pid`` is each particle's permanent identity: arrays are reordered for memory locality,
+    ``pid`` follows the particles.
+    """
+
+    x: np.ndarray    # [m]
+    y: np.ndarray    # [m]
+    u: np.ndarray    # [m/s]
+    v: np.ndarray    # [m/s]
+    rho: np.ndarray  # [kg/m^3]
+    m: np.ndarray    # [kg] (per unit depth: kg/m)
+    pid: np.ndarray  # identity
+
+    @property
+    def n(self) -> int:
+        return self.x.size
+
+    def copy(self) -> "Fluid":
+        return Fluid(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
+
+    def reorder(self, order: np.ndarray) -> None:
+        for f in fields(self):
+            setattr(self, f.name, np.ascontiguousarray(getattr(self, f.name)[order]))
+
+    def arrays(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def new(cls, x, y, rho, m, u=None, v=None) -> "Fluid":
+        x = np.ascontiguousarray(x, float)
+        y = np.ascontiguousarray(y, float)
+        n = x.size
+        u = np.zeros(n) if u is None else np.ascontiguousarray(u, float)
+        v = np.zeros(n) if v is None else np.ascontiguousarray(v, float)
+        rho = np.broadcast_to(np.asarray(rho, float), (n,)).copy()
+        m = np.broadcast_to(np.asarray(m, float), (n,)).copy()
+        return cls(x, y, u, v, rho, m, np.arange(n, dtype=np.int64))
+
+
+@dataclass
+class Ghosts:
+    """Particles outside the fluid that take part in its sums as neighbours b only.
+
+    Each ghost copies a source fluid particle ``src`` through an affine velocity map
+    v_g = (sx u_src + cx, sy v_src + cy); a mirror across a wall moving at v_w has s = -1 and
+    c = 2 v_w in each reflected component.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    src: np.ndarray
+    sx: np.ndarray
+    sy: np.ndarray
+    cx: np.ndarray
+    cy: np.ndarray
+    kind: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.x.size
+
+    @classmethod
+    def empty(cls) -> "Ghosts":
+        z = np.empty(0)
+        return cls(z, z, np.empty(0, np.int64), z, z, z, z, np.empty(0, np.int8))
+
+    def map_vector(self, fu: np.ndarray, fv: np.ndarray):
+        """The ghosts' copy of a fluid vector field (velocity, corrected velocity)."""
+        return self.sx * fu[self.src] + self.cx, self.sy * fv[self.src] + self.cy

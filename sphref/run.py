@@ -1,0 +1,246 @@
+"""The run loop: time steps, the stability guard, the series, snapshots and checkpoints."""
+from __future__ import annotations
+
+import math
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import io
+from .eos import tait_pressure
+from .integrator import Solver
+from .particles import Fluid
+from .timestep import check_fixed_dt, stability_limits
+
+
+class InstabilityError(RuntimeError):
+    """The run went unstable; the message names the step, the time and the particles."""
+
+    def __init__(self, message: str, step: int, t: float, particles: np.ndarray):
+        super().__init__(message)
+        self.step, self.t, self.particles = step, t, particles
+
+
+@dataclass
+class RunResult:
+    fluid: Fluid
+    t: float
+    step: int
+    series: pd.DataFrame
+    wall_s: float
+    dt_last: float
+
+
+def resolved_values(scene, solver: Solver) -> dict:
+    s = scene.params
+    h = scene.kernel.h
+    limits = stability_limits(h, scene.c0, scene.u_max, solver.gravity, 0.0, s["cfl"])
+    return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
+            "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] > 0 else "automatic",
+            "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
+            "active_terms": scene.terms}
+
+
+class Runner:
+    """Advances a scene, guards it, and writes its run directory (when it has one)."""
+
+    def __init__(self, scene, run_dir: Path | None = None):
+        self.scene = scene
+        self.solver = Solver(scene)
+        self.run_dir = Path(run_dir) if run_dir else None
+        s = scene.params
+        self.fixed_dt = float(s["dt"])
+        self.cfl = float(s["cfl"])
+        self.band = float(s["density_band"])
+        self.reorder_every = int(s["reorder_every"])
+        self.output_dt = float(s["output_dt"])
+        self.series_dt = float(s["series_dt"])
+        if self.fixed_dt > 0.0:
+            limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, self.solver.gravity,
+                                      0.0, self.cfl)
+            check_fixed_dt(self.fixed_dt, limits, bool(s["force_dt"]))
+
+    # -- time step ---------------------------------------------------------------------------
+    def time_step(self, fluid: Fluid) -> float:
+        if self.fixed_dt > 0.0:
+            return self.fixed_dt
+        v_max = float(np.sqrt((fluid.u ** 2 + fluid.v ** 2).max())) if fluid.n else 0.0
+        limits = stability_limits(self.scene.kernel.h, self.scene.c0, v_max, self.solver.gravity,
+                                  0.0, self.cfl)
+        return min(limits.values())
+
+    # -- guard -------------------------------------------------------------------------------
+    def check(self, fluid: Fluid, step: int, t: float) -> None:
+        """Stop on NaN/inf, a density outside the band, a wall crossed, the domain left."""
+        bad = ~(np.isfinite(fluid.x) & np.isfinite(fluid.y) & np.isfinite(fluid.u)
+                & np.isfinite(fluid.v) & np.isfinite(fluid.rho))
+        if bad.any():
+            self._fail("NaN or inf in the particle state", bad, fluid, step, t)
+        dev = np.abs(fluid.rho / self.solver.rho0 - 1.0)
+        bad = dev > self.band
+        if bad.any():
+            self._fail(f"density outside the band |rho/rho0 - 1| <= {self.band:g} "
+                       f"(worst {dev.max():.3g})", bad, fluid, step, t)
+        for wall in self.solver.walls:
+            bad = wall.signed_distance(fluid.x, fluid.y, t) < 0.0
+            if bad.any():
+                self._fail(f"particles crossed the wall '{wall.name}'", bad, fluid, step, t)
+        x0, x1, y0, y1 = self.scene.domain
+        bad = (fluid.x < x0) | (fluid.x > x1) | (fluid.y < y0) | (fluid.y > y1)
+        if bad.any():
+            self._fail(f"particles left the domain [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]", bad,
+                       fluid, step, t)
+
+    def _fail(self, what, mask, fluid, step, t):
+        pids = fluid.pid[mask]
+        shown = ", ".join(map(str, pids[:10])) + (" ..." if pids.size > 10 else "")
+        raise InstabilityError(f"unstable at step {step}, t = {t:.6g} s: {what}; "
+                               f"{pids.size} particles (pid {shown})", step, t, pids)
+
+    # -- outputs ------------------------------------------------------------------------------
+    def series_row(self, fluid: Fluid, t: float, step: int, dt: float) -> dict:
+        speed2 = fluid.u ** 2 + fluid.v ** 2
+        row = {"t": t, "step": step, "dt": dt,
+               "kinetic_energy": float(0.5 * np.sum(fluid.m * speed2)),
+               "total_mass": math.fsum(fluid.m),  # exactly rounded: independent of particle order
+               "max_speed": float(np.sqrt(speed2.max())),
+               "rho_min": float(fluid.rho.min()), "rho_max": float(fluid.rho.max()),
+               "wall_reflections": self.solver.reflections}
+        if self.scene.diagnostics:
+            row.update(self.scene.diagnostics(fluid, t))
+        return row
+
+    def pressure(self, fluid: Fluid) -> np.ndarray:
+        s = self.solver
+        return tait_pressure(fluid.rho, s.rho0, s.P0, s.gamma)
+
+    # -- the loop ----------------------------------------------------------------------------
+    def run(self, t_end: float | None = None, fluid: Fluid | None = None, clock: dict | None = None,
+            progress: bool = True) -> RunResult:
+        t_end = self.scene.t_end if t_end is None else float(t_end)
+        fluid = self.scene.fluid.copy() if fluid is None else fluid
+        clock = clock or {"t": 0.0, "step": 0, "next_output": 0.0, "next_series": 0.0,
+                          "snapshot": 0, "reflections": 0}
+        self.solver.reflections = int(clock.get("reflections", 0))
+        t, step = float(clock["t"]), int(clock["step"])
+        next_out, next_ser = float(clock["next_output"]), float(clock["next_series"])
+        snap = int(clock["snapshot"])
+        rows, kept = [], []  # rows not yet on disk, and every row of this call
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=round(t_end, 12), initial=round(t, 12), unit="s(sim)",
+                       desc=self.scene.name,
+                       bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
+                                  "[{elapsed}<{remaining}, {rate_fmt}{postfix}]")
+        wall0 = time.perf_counter()
+        dt = self.time_step(fluid)
+        try:
+            if step == 0:
+                self.check(fluid, step, t)
+            while True:
+                at_end = t >= t_end - 1e-12
+                due = t >= next_ser - 1e-12
+                if due or at_end:
+                    rows.append(self.series_row(fluid, t, step, dt))
+                    kept.append(rows[-1])
+                    next_ser += self.series_dt if due else 0.0
+                due = t >= next_out - 1e-12
+                if due or at_end:
+                    next_out += self.output_dt if due else 0.0
+                    clock = {"t": t, "step": step, "next_output": next_out,
+                             "next_series": next_ser, "snapshot": snap + 1,
+                             "reflections": self.solver.reflections}
+                    self.write_outputs(fluid, t, step, snap, clock, rows)
+                    rows = []
+                    snap += 1
+                if at_end:
+                    break
+                dt = self.time_step(fluid)
+                new = self.solver.step(fluid, t, dt)
+                step += 1
+                self.check(new, step, t + dt)
+                if self.solver.reinit_every and step % self.solver.reinit_every == 0:
+                    self.solver.reinitialise(new, t + dt)
+                if self.reorder_every and step % self.reorder_every == 0:
+                    self.solver.sort_for_locality(new)
+                fluid = new
+                t += dt
+                if bar is not None:
+                    bar.update(round(t, 12) - bar.n)
+                    if step % 50 == 0:
+                        bar.set_postfix_str(f"step {step}, dt {dt:.3g} s", refresh=False)
+        except InstabilityError as err:
+            if self.run_dir is not None:
+                self.write_failure(fluid, t, step, err, rows)
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = time.perf_counter() - wall0
+        if self.run_dir is not None:
+            io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
+        series = self.read_series() if self.run_dir is not None else pd.DataFrame(kept)
+        return RunResult(fluid, t, step, series, wall, dt)
+
+    # -- run directory -----------------------------------------------------------------------
+    def start(self, force: bool = False) -> None:
+        """Create the run directory (refusing one that holds a run unless forced)."""
+        d = self.run_dir
+        if d.exists() and any(d.iterdir()):
+            if not force:
+                raise FileExistsError(f"run directory {d} already holds a run; choose another "
+                                      f"--out or pass --force to overwrite it")
+            shutil.rmtree(d)
+        d.mkdir(parents=True, exist_ok=True)
+        io.write_scene(d, self.scene, resolved_values(self.scene, self.solver))
+        io.write_status(d, state="running")
+
+    def append_series(self, rows: list) -> None:
+        if not rows:
+            return
+        path = self.run_dir / io.SERIES_FILE
+        pd.DataFrame(rows).to_csv(path, mode="a", header=not path.exists(), index=False,
+                                  float_format="%.10g")
+
+    def read_series(self) -> pd.DataFrame:
+        path = self.run_dir / io.SERIES_FILE
+        return pd.read_csv(path) if path.exists() else pd.DataFrame()
+
+    def write_outputs(self, fluid, t, step, snap, clock, rows) -> None:
+        if self.run_dir is None:
+            return
+        self.append_series(rows)
+        io.write_snapshot(self.run_dir, snap, t, step, fluid, self.pressure(fluid))
+        io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid, clock)
+        io.write_status(self.run_dir, state="running", t=t, step=step)
+
+    def write_failure(self, fluid, t, step, err, rows) -> None:
+        """Keep the last good state: a snapshot ``last_good`` and the checkpoint beside it."""
+        self.append_series(rows)
+        io.write_snapshot(self.run_dir, -1, t, step, fluid, self.pressure(fluid), name="last_good")
+        io.write_checkpoint(self.run_dir / "last_good.npz", fluid,
+                            {"t": t, "step": step, "next_output": t, "next_series": t,
+                             "snapshot": -1, "reflections": self.solver.reflections})
+        io.write_status(self.run_dir, state="unstable", message=str(err), step=err.step, t=err.t,
+                        particles=err.particles[:100].tolist(), last_good_t=t, last_good_step=step)
+
+
+def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> RunResult:
+    """Continue a run from its checkpoint (same bits as an uninterrupted run)."""
+    from .scene import build_scene
+    run_dir = Path(run_dir)
+    doc = io.read_scene(run_dir)
+    scene = build_scene(doc["scene"]["name"], doc["parameters"])
+    fluid, clock = io.read_checkpoint(run_dir / io.CHECKPOINT_FILE)
+    runner = Runner(scene, run_dir)
+    # drop series rows written after the checkpoint: the resumed run writes them again
+    series = runner.read_series()
+    if not series.empty:
+        series[series["step"] <= clock["step"]].to_csv(run_dir / io.SERIES_FILE, index=False,
+                                                      float_format="%.10g")
+    return runner.run(t_end, fluid, clock, progress)

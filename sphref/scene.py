@@ -1,0 +1,187 @@
+"""Scenes as data: parameters with units and ranges, the solver settings, and the registry.
+
+A scene is built by a plain Python function (``sphref.scenes``) from keyword parameters; a
+TOML file or ``--set name=value`` only sets those parameters.  Every parameter is declared as
+a :class:`Param` (default, unit, allowed range or choices, meaning), so bad input gets an error
+that names the setting and what is allowed, and ``sphref scenes`` can list them all.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from .kernels import KERNEL_IDS, Kernel
+from .neighbours import OPEN, Box
+from .particles import Fluid
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    default: Any
+    unit: str
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple | None = None
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(map(str, self.choices))
+        if isinstance(self.default, bool):
+            return "true or false"
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        return f"{lo} <= {self.name} <= {hi}"
+
+    def coerce(self, value):
+        """Convert ``value`` (a string from the CLI, or a TOML value) and check it."""
+        d = self.default
+        try:
+            if isinstance(d, bool):
+                if isinstance(value, str):
+                    low = value.strip().lower()
+                    if low not in ("true", "false", "1", "0", "yes", "no"):
+                        raise ValueError
+                    value = low in ("true", "1", "yes")
+                else:
+                    value = bool(value)
+            elif isinstance(d, int) and not isinstance(d, bool):
+                fv = float(value)
+                if fv != int(fv):
+                    raise ValueError
+                value = int(fv)
+            elif isinstance(d, float):
+                value = float(value)
+            elif isinstance(d, (list, tuple)):
+                if isinstance(value, str):
+                    value = [float(v) for v in value.split(",") if v.strip()]
+                value = tuple(float(v) for v in value)
+            else:
+                value = str(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"setting {self.name}={value!r} is not a valid "
+                             f"{type(d).__name__}; allowed: {self.allowed()} [{self.unit}]") from None
+        if self.choices and value not in self.choices:
+            raise ValueError(f"setting {self.name}={value!r} is not allowed; allowed: {self.allowed()}")
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if not math.isfinite(value) or (self.lo is not None and value < self.lo) or \
+                    (self.hi is not None and value > self.hi):
+                raise ValueError(f"setting {self.name}={value!r} is out of range; allowed: "
+                                 f"{self.allowed()} [{self.unit}]")
+        return value
+
+
+# Settings every scene accepts (its own defaults may differ: Scene functions pass them on).
+SOLVER_PARAMS = (
+    Param("h_over_dx", 1.3, "-", "smoothing length over particle spacing", 1.0, 3.0),
+    Param("R", 3.0, "-", "kernel support over h (Gaussians; eq. 13)", 1.5, 5.0),
+    Param("kernel", "gaussian_normalised", "-", "smoothing kernel", choices=tuple(KERNEL_IDS)),
+    Param("rho0", 1000.0, "kg/m^3", "reference density", 1.0, 1e5),
+    Param("gamma", 7.0, "-", "Tait exponent of eq. (6)", 1.0, 10.0),
+    Param("gravity", 9.81, "m/s^2", "gravitational acceleration g, b = (0, -g)", 0.0, 100.0),
+    Param("sound_speed", "rule", "-",
+          "rule: c0 = 10 max(sqrt(g H), U_max) (default); paper: P0 = 1e3 Pa, c0 = 2.65 m/s",
+          choices=("rule", "paper")),
+    Param("c0", 0.0, "m/s", "explicit sound speed; 0 takes it from sound_speed", 0.0, 1e4),
+    Param("dt", 0.0, "s", "fixed time step (the paper: 2e-4); 0 = automatic", 0.0, 1.0),
+    Param("force_dt", False, "-", "accept a fixed dt that breaks a stability limit"),
+    Param("cfl", 0.25, "-", "acoustic Courant number of the automatic dt", 0.01, 1.0),
+    Param("xsph_eps", 0.5, "-", "XSPH coefficient of eq. (52); 0.5 is the paper's form, 0 is off",
+          0.0, 1.0),
+    Param("reinit_every", 30, "steps", "density re-initialisation (53) every N steps; 0 = never",
+          0, 100000),
+    Param("reinit_kernel", "shepard", "-", "eq. (53) with the plain kernel or the Shepard kernel (17)",
+          choices=("plain", "shepard")),
+    Param("mirror_pressure", "hydrostatic", "-",
+          "pressure of wall mirrors: hydrostatic (default) or copy (the paper's words)",
+          choices=("hydrostatic", "copy")),
+    Param("wall_crossing", "reflect", "-",
+          "a particle that crosses a mirror wall is reflected back (reflect) or stops the run (stop)",
+          choices=("reflect", "stop")),
+    Param("density_band", 0.2, "-", "the run stops when |rho/rho0 - 1| exceeds this", 1e-4, 1.0),
+    Param("reorder_every", 50, "steps", "re-sort particles by cell for memory locality; 0 = never",
+          0, 100000),
+    Param("output_dt", 0.1, "s", "interval of snapshots (npz, VTK) and checkpoints", 1e-6, 1e6),
+    Param("series_dt", 0.005, "s", "interval of rows in series.csv", 1e-7, 1e6),
+)
+SOLVER_DEFAULTS = {p.name: p.default for p in SOLVER_PARAMS}
+
+
+@dataclass
+class Scene:
+    """Everything the solver needs: particles, boundaries, physics, active terms, outputs."""
+
+    name: str
+    params: dict                 # every resolved parameter (scene's own + solver settings)
+    fluid: Fluid
+    kernel: Kernel
+    walls: list
+    box: Box = OPEN
+    domain: tuple = (-math.inf, math.inf, -math.inf, math.inf)
+    depth: float = 0.0           # water depth H for the sound-speed rule [m]
+    u_max: float = 0.0           # largest expected flow speed [m/s]
+    c0: float = 0.0              # resolved sound speed [m/s]
+    P0: float = 0.0              # resolved Tait reference pressure [Pa]
+    t_end: float = 1.0
+    diagnostics: Callable | None = None   # (fluid, t) -> dict of extra series columns
+    terms: list = field(default_factory=list)
+    resolved: dict = field(default_factory=dict)
+
+    @property
+    def dx(self) -> float:
+        return float(self.params["dx"])
+
+
+@dataclass
+class SceneSpec:
+    """A registered scene: its builder and its own parameters."""
+
+    name: str
+    build: Callable[..., Scene]
+    params: tuple
+    doc: str
+
+    def all_params(self) -> dict:
+        own = {p.name: p for p in self.params}
+        return {**{p.name: p for p in SOLVER_PARAMS if p.name not in own}, **own}
+
+    def resolve(self, overrides: dict) -> dict:
+        """Defaults, then ``overrides`` (checked against the declared parameters)."""
+        table = self.all_params()
+        unknown = sorted(set(overrides) - set(table))
+        if unknown:
+            raise ValueError(f"scene {self.name!r} has no parameter {unknown[0]!r}; "
+                             f"its parameters: {', '.join(sorted(table))}")
+        values = {name: p.default for name, p in table.items()}
+        for name, value in overrides.items():
+            values[name] = table[name].coerce(value)
+        return values
+
+
+SCENES: dict[str, SceneSpec] = {}
+
+
+def scene(*params: Param):
+    """Register a scene builder with its own parameters (decorator)."""
+    def deco(fn):
+        SCENES[fn.__name__] = SceneSpec(fn.__name__, fn, params, (fn.__doc__ or "").strip())
+        return fn
+    return deco
+
+
+def build_scene(name: str, overrides: dict | None = None) -> Scene:
+    from . import scenes  # noqa: F401  (registers the scenes)
+    if name not in SCENES:
+        raise ValueError(f"scene {name!r} is unknown; allowed: {', '.join(sorted(SCENES))}")
+    spec = SCENES[name]
+    values = spec.resolve(overrides or {})
+    return spec.build(**values)
+
+
+def lattice_mass(rho: np.ndarray, dx: float) -> np.ndarray:
+    """m_b = rho_b V_b with V_b = dx^2 (eq. 14), per unit depth [kg/m]."""
+    return rho * dx * dx

@@ -1,0 +1,54 @@
+"""Sound speed and time step.
+
+Sound speed (NOTES.md): the paper's preset P0 = 1e3 Pa, rho0 = 1e3 kg/m^3 gives
+c0 = sqrt(gamma P0 / rho0) = 2.65 m/s (eq. 7); the default is the weakly-compressible rule
+c0 = 10 max(sqrt(g H), U_max) (Monaghan 1994), which keeps density variations near 1 %.
+
+Time step: the paper used a fixed dt = 2e-4 s.  sphref takes a fixed dt when given and refuses
+one that breaks a stability limit (unless forced); otherwise it takes the smallest of
+
+* acoustic  dt_c = cfl h / (c0 + |v|_max)            (Monaghan 1992; cfl = 0.25)
+* body force dt_f = 0.25 sqrt(h / |b|)                (Monaghan 1992)
+* viscous   dt_v = 0.125 h^2 / nu                     (Morris, Fox & Zhu 1997)
+"""
+from __future__ import annotations
+
+import math
+
+from .eos import reference_pressure, sound_speed
+
+PAPER_P0 = 1.0e3  # [Pa], section 6
+
+
+def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, gravity: float,
+                        depth: float, u_max: float) -> tuple[float, float]:
+    """(c0, P0) from the settings: an explicit c0, the paper's preset or the rule."""
+    if c0 > 0.0:
+        return c0, reference_pressure(c0, rho0, gamma)
+    if setting == "paper":
+        return sound_speed(PAPER_P0, rho0, gamma), PAPER_P0  # Eq. (7)
+    if setting == "rule":
+        c = 10.0 * max(math.sqrt(gravity * depth), u_max)
+        if c <= 0.0:
+            raise ValueError("sound_speed=rule needs a depth or a flow speed; give c0 instead")
+        return c, reference_pressure(c, rho0, gamma)
+    raise ValueError(f"sound_speed={setting!r} is unknown; allowed: rule, paper")
+
+
+def stability_limits(h: float, c0: float, v_max: float, gravity: float, nu: float = 0.0,
+                     cfl: float = 0.25) -> dict:
+    """The time-step limits [s] (a limit that does not apply is inf)."""
+    return {
+        "acoustic": cfl * h / (c0 + v_max),
+        "body_force": 0.25 * math.sqrt(h / gravity) if gravity > 0.0 else math.inf,
+        "viscous": 0.125 * h * h / nu if nu > 0.0 else math.inf,
+    }
+
+
+def check_fixed_dt(dt: float, limits: dict, force: bool) -> None:
+    """Refuse a fixed dt that breaks a limit, unless forced."""
+    broken = {k: v for k, v in limits.items() if dt > v}
+    if broken and not force:
+        names = ", ".join(f"{k} limit {v:.3g} s" for k, v in broken.items())
+        raise ValueError(f"setting dt={dt:g} s breaks the {names}; choose dt <= "
+                         f"{min(limits.values()):.3g} s, dt=0 (automatic) or force_dt=true")

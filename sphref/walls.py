@@ -1,0 +1,156 @@
+"""Straight walls by mirror particles (Fig. 1 of the paper).
+
+A fluid particle within one support radius delta of a wall has a mirror image across it, with
+the same mass; its velocity is reflected in the wall's frame: free-slip reverses the normal
+component, no-slip both components (v_g = 2 v_wall - v in each reversed component).  Walls are
+processed in order and each also reflects the ghosts of the walls before it, so a corner of two
+perpendicular walls gets its doubly reflected particles (Fig. 1, corners by double reflection).
+
+The pressure a mirror carries under gravity is open in the paper (NOTES.md):
+
+* ``mirror_pressure="hydrostatic"`` (default): p_g = p_src + rho_src b . (x_g - x_src), the
+  source's pressure carried to the mirror's position along the hydrostatic gradient, so that a
+  resting column sees a linear pressure across the wall; rho_g from the inverse of eq. (6).
+* ``mirror_pressure="copy"``: the paper's words, "the same mass, density and velocity as their
+  counterparts": rho_g = rho_src, p_g = p_src, an even extension whose pressure gradient
+  vanishes at the wall.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .eos import tait_density
+from .particles import Fluid, Ghosts, Kind
+
+MIRROR_PRESSURES = ("hydrostatic", "copy")
+SLIPS = ("free", "no")
+
+
+def _const(value: float) -> Callable[[float], float]:
+    return lambda t: value
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A straight wall ``x = position(t)`` (axis 0) or ``y = position(t)`` (axis 1).
+
+    ``side`` is +1 when the fluid lies at larger coordinates than the wall, -1 otherwise;
+    ``velocity(t)`` is the wall's normal velocity [m/s] (a piston), ``tangential(t)`` its
+    velocity along itself (a moving lid or plate; acts through no-slip only).
+    """
+
+    name: str
+    axis: int
+    position: Callable[[float], float]
+    side: int
+    slip: str = "free"
+    velocity: Callable[[float], float] = _const(0.0)
+    tangential: Callable[[float], float] = _const(0.0)
+    kind: int = int(Kind.WALL_MIRROR)
+
+    @classmethod
+    def fixed(cls, name: str, axis: int, at: float, side: int, slip: str = "free") -> "Wall":
+        if slip not in SLIPS:
+            raise ValueError(f"wall slip={slip!r} is unknown; allowed {SLIPS}")
+        if axis not in (0, 1) or side not in (-1, 1):
+            raise ValueError("wall axis must be 0 (x) or 1 (y) and side +1 or -1")
+        return cls(name, axis, _const(float(at)), side, slip)
+
+    def signed_distance(self, x: np.ndarray, y: np.ndarray, t: float) -> np.ndarray:
+        """Distance from the wall, positive on the fluid side [m]."""
+        coord = x if self.axis == 0 else y
+        return self.side * (coord - self.position(t))
+
+
+def make_ghosts(fluid: Fluid, walls, t: float, support: float) -> Ghosts:
+    """Mirror particles of every wall (and of their corners) at time ``t``."""
+    if not walls:
+        return Ghosts.empty()
+    n = fluid.n
+    # candidates to reflect: the fluid (identity map), then each wall's ghosts in turn
+    cx_, cy_ = fluid.x, fluid.y
+    src = np.arange(n, dtype=np.int64)
+    sx = np.ones(n)
+    sy = np.ones(n)
+    ox = np.zeros(n)
+    oy = np.zeros(n)
+    kind = np.zeros(n, np.int8)
+    for wall in walls:
+        d = wall.signed_distance(cx_, cy_, t)
+        near = (d >= 0.0) & (d < support)
+        w = wall.position(t)
+        vn = wall.velocity(t)
+        vt = wall.tangential(t)
+        gx, gy = cx_[near].copy(), cy_[near].copy()
+        gsx, gsy = sx[near].copy(), sy[near].copy()
+        gox, goy = ox[near].copy(), oy[near].copy()
+        if wall.axis == 0:
+            gx = 2.0 * w - gx
+            gsx, gox = -gsx, -gox + 2.0 * vn        # normal component reversed about v_wall
+            if wall.slip == "no":
+                gsy, goy = -gsy, -goy + 2.0 * vt    # tangential component too
+        else:
+            gy = 2.0 * w - gy
+            gsy, goy = -gsy, -goy + 2.0 * vn
+            if wall.slip == "no":
+                gsx, gox = -gsx, -gox + 2.0 * vt
+        cx_ = np.concatenate([cx_, gx])
+        cy_ = np.concatenate([cy_, gy])
+        src = np.concatenate([src, src[near]])
+        sx = np.concatenate([sx, gsx])
+        sy = np.concatenate([sy, gsy])
+        ox = np.concatenate([ox, gox])
+        oy = np.concatenate([oy, goy])
+        kind = np.concatenate([kind, np.full(gx.size, wall.kind, np.int8)])
+    return Ghosts(cx_[n:], cy_[n:], src[n:], sx[n:], sy[n:], ox[n:], oy[n:], kind[n:])
+
+
+def ghost_state(ghosts: Ghosts, fluid: Fluid, p: np.ndarray, mode: str, gravity: float,
+                rho0: float, P0: float, gamma: float):
+    """Density and pressure the ghosts carry (see the module notes for ``mode``)."""
+    if mode == "copy":
+        return fluid.rho[ghosts.src], p[ghosts.src]
+    if mode != "hydrostatic":
+        raise ValueError(f"mirror_pressure={mode!r} is unknown; allowed {MIRROR_PRESSURES}")
+    # p_g = p_src + rho_src b . (x_g - x_src), b = (0, -g)
+    pg = p[ghosts.src] - fluid.rho[ghosts.src] * gravity * (ghosts.y - fluid.y[ghosts.src])
+    return tait_density(pg, rho0, P0, gamma), pg
+
+
+WALL_CROSSINGS = ("reflect", "stop")
+
+
+def reflect_crossed(fluid: Fluid, walls, t: float) -> int:
+    """Return fluid particles that crossed a wall to the fluid side; count them.
+
+    Notes
+    -----
+    The mirror method solves the symmetric problem whose symmetry line is the wall (section 4):
+    a particle that crosses the line is met by its mirror image crossing the other way, so the
+    image, with the mirrored velocity (normal component reversed about the wall's velocity;
+    for no-slip the tangential one too), continues in the fluid.  Without this, a particle at
+    zero or negative pressure near a wall (a surge front) has no pressure support against
+    gravity and falls through.  ``wall_crossing = stop`` turns it off: the guard then stops.
+    """
+    count = 0
+    for wall in walls:
+        d = wall.signed_distance(fluid.x, fluid.y, t)
+        out = d < 0.0
+        if not out.any():
+            continue
+        count += int(out.sum())
+        w, vn, vt = wall.position(t), wall.velocity(t), wall.tangential(t)
+        if wall.axis == 0:
+            fluid.x[out] = 2.0 * w - fluid.x[out]
+            fluid.u[out] = 2.0 * vn - fluid.u[out]
+            if wall.slip == "no":
+                fluid.v[out] = 2.0 * vt - fluid.v[out]
+        else:
+            fluid.y[out] = 2.0 * w - fluid.y[out]
+            fluid.v[out] = 2.0 * vn - fluid.v[out]
+            if wall.slip == "no":
+                fluid.u[out] = 2.0 * vt - fluid.u[out]
+    return count

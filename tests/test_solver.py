@@ -1,0 +1,193 @@
+"""The solver: one step against a plain NumPy implementation, conservation, guard, resume."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from oracle import gaussian_normalised_grad, gaussian_normalised_w
+
+from sphref.integrator import Solver
+from sphref.neighbours import periodic_box
+from sphref.particles import Fluid
+from sphref.run import InstabilityError, Runner, resume
+from sphref.scene import build_scene
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def numpy_ghosts(x, y, W, support):
+    """Mirrors across x = 0, x = W, y = 0 and the two bottom corners, free-slip, by hand."""
+    out = []  # (src, xg, yg, sx, sy)
+    for i in range(x.size):
+        nl, nr, nb = x[i] < support, W - x[i] < support, y[i] < support
+        if nl:
+            out.append((i, -x[i], y[i], -1, 1))
+        if nr:
+            out.append((i, 2 * W - x[i], y[i], -1, 1))
+        if nb:
+            out.append((i, x[i], -y[i], 1, -1))
+        if nl and nb:
+            out.append((i, -x[i], -y[i], -1, -1))
+        if nr and nb:
+            out.append((i, 2 * W - x[i], -y[i], -1, -1))
+    return out
+
+
+def numpy_rates(x, y, u, v, rho, m, prm):
+    h, R, rho0, P0, gam, g, eps, W = (prm[k] for k in ("h", "R", "rho0", "P0", "gamma", "g", "eps", "W"))
+    p = P0 * ((rho / rho0) ** gam - 1)
+    gh = numpy_ghosts(x, y, W, R * h)
+    src = np.array([t[0] for t in gh], int)
+    X = np.concatenate([x, [t[1] for t in gh]])
+    Y = np.concatenate([y, [t[2] for t in gh]])
+    sx = np.array([t[3] for t in gh], float)
+    sy = np.array([t[4] for t in gh], float)
+    U = np.concatenate([u, sx * u[src]])
+    V = np.concatenate([v, sy * v[src]])
+    Pg = p[src] - rho[src] * g * (Y[x.size:] - y[src])
+    RHO = np.concatenate([rho, rho0 * (1 + Pg / P0) ** (1 / gam)])
+    P = np.concatenate([p, Pg])
+    M_ = np.concatenate([m, m[src]])
+    dx = x[:, None] - X[None, :]
+    dy = y[:, None] - Y[None, :]
+    Wab = gaussian_normalised_w(np.hypot(dx, dy), h, R)
+    gx, gy = gaussian_normalised_grad(dx, dy, h, R)
+    c = m[:, None] / (rho[:, None] + RHO[None, :]) * Wab          # eq. (52)
+    Gu = u + 2 * eps * (c * (U[None, :] - u[:, None])).sum(1)
+    Gv = v + 2 * eps * (c * (V[None, :] - v[:, None])).sum(1)
+    GU = np.concatenate([Gu, sx * Gu[src]])
+    GV = np.concatenate([Gv, sy * Gv[src]])
+    M = (M_[None, :] * ((Gu[:, None] - GU[None, :]) * gx + (Gv[:, None] - GV[None, :]) * gy)).sum(1)
+    coef = -M_[None, :] * (p[:, None] / rho[:, None] ** 2 + P[None, :] / RHO[None, :] ** 2)
+    return M, (coef * gx).sum(1), (coef * gy).sum(1) - g, Gu, Gv
+
+
+def numpy_step(f, dt, prm):
+    M0, Fx0, Fy0, Gu0, Gv0 = numpy_rates(f.x, f.y, f.u, f.v, f.rho, f.m, prm)
+    xh, yh = f.x + dt / 2 * Gu0, f.y + dt / 2 * Gv0
+    uh, vh, rh = f.u + dt / 2 * Fx0, f.v + dt / 2 * Fy0, f.rho + dt / 2 * M0
+    M1, Fx1, Fy1, Gu1, Gv1 = numpy_rates(xh, yh, uh, vh, rh, f.m, prm)
+    return (f.x + dt * Gu1, f.y + dt * Gv1, f.u + dt * Fx1, f.v + dt * Fy1, f.rho + dt * M1)
+
+
+def test_one_step_against_numpy(rng):
+    sc = build_scene("hydrostatic_column", {"dx": 0.05, "depth": 0.5, "width": 0.6})
+    f = sc.fluid.copy()
+    f.u = rng.normal(0, 0.05, f.n)
+    f.v = rng.normal(0, 0.05, f.n)
+    f.rho = f.rho * rng.uniform(0.999, 1.001, f.n)
+    solver = Solver(sc)
+    dt = 1e-3
+    new = solver.step(f, 0.0, dt)
+    prm = dict(h=sc.kernel.h, R=sc.kernel.R, rho0=1000.0, P0=sc.P0, gamma=7.0, g=9.81, eps=0.5, W=0.6)
+    ref = numpy_step(f, dt, prm)
+    for got, want in zip((new.x, new.y, new.u, new.v, new.rho), ref):
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
+    assert f.n > 100
+
+
+def periodic_fluid(rng, n_side=16, L=1.0):
+    dx = L / n_side
+    g = (np.arange(n_side) + 0.5) * dx
+    X, Y = np.meshgrid(g, g)
+    f = Fluid.new(X.ravel() + rng.uniform(-0.1, 0.1, n_side ** 2) * dx,
+                  Y.ravel() + rng.uniform(-0.1, 0.1, n_side ** 2) * dx,
+                  1000.0 * rng.uniform(0.99, 1.01, n_side ** 2), 1000.0 * dx * dx,
+                  u=rng.normal(0, 0.1, n_side ** 2), v=rng.normal(0, 0.1, n_side ** 2))
+    return f, dx
+
+
+def test_momentum_conserved_in_a_periodic_box(rng):
+    f, dx = periodic_fluid(rng)
+    sc = build_scene("hydrostatic_column", {"dx": dx, "gravity": 0.0, "c0": 10.0})
+    sc.fluid, sc.walls, sc.box = f, [], periodic_box((0, 1), (0, 1))
+    solver = Solver(sc)
+    p0 = np.array([np.sum(f.m * f.u), np.sum(f.m * f.v)])
+    for _ in range(20):
+        f = solver.step(f, 0.0, 1e-3)
+    p1 = np.array([np.sum(f.m * f.u), np.sum(f.m * f.v)])
+    scale = np.sum(f.m * np.hypot(f.u, f.v))
+    assert np.all(np.abs(p1 - p0) < 1e-13 * scale)
+    assert f.x.min() >= 0.0 and f.x.max() < 1.0  # wrapped into the box
+
+
+def test_mass_conserved_exactly_in_the_dam_break():
+    sc = build_scene("dam_break", {"dx": 0.0146, "t_end": 0.05})
+    res = Runner(sc).run(progress=False)
+    assert res.fluid.n == sc.fluid.n
+    assert res.series["total_mass"].nunique() == 1
+    assert np.array_equal(np.sort(res.fluid.pid), np.arange(sc.fluid.n))
+
+
+def test_guard_stops_with_step_time_particles_and_keeps_last_good_state(tmp_path):
+    sc = build_scene("dam_break", {"dx": 0.0146, "density_band": 1e-4, "t_end": 0.1})
+    runner = Runner(sc, tmp_path / "run")
+    runner.start()
+    with pytest.raises(InstabilityError, match=r"unstable at step \d+, t = .* density outside") as err:
+        runner.run(progress=False)
+    assert err.value.particles.size > 0
+    status = json.loads((tmp_path / "run" / "status.json").read_text())
+    assert status["state"] == "unstable" and status["step"] == err.value.step
+    assert (tmp_path / "run" / "last_good.npz").exists()
+    assert (tmp_path / "run" / "snapshots" / "last_good.vtu").exists()
+
+
+def test_guard_on_nan_and_wall_crossing():
+    sc = build_scene("dam_break", {"dx": 0.0146, "wall_crossing": "stop"})
+    runner = Runner(sc)
+    f = sc.fluid.copy()
+    f.u[3] = np.nan
+    with pytest.raises(InstabilityError, match="NaN or inf.*pid 3"):
+        runner.check(f, 7, 0.1)
+    f = sc.fluid.copy()
+    f.y[5] = -1e-3
+    with pytest.raises(InstabilityError, match="crossed the wall 'bottom'"):
+        runner.check(f, 7, 0.1)
+
+
+def test_fixed_dt_breaking_a_limit_is_refused_unless_forced():
+    with pytest.raises(ValueError, match=r"dt=0.01 s breaks the acoustic limit"):
+        Runner(build_scene("dam_break", {"dx": 0.0146, "dt": 0.01}))
+    Runner(build_scene("dam_break", {"dx": 0.0146, "dt": 0.01, "force_dt": True}))
+    # the paper's preset: P0 = 1e3 Pa and dt = 2e-4 s at this spacing
+    r = Runner(build_scene("dam_break", {"dx": 0.0146, "dt": 2e-4, "sound_speed": "paper"}))
+    assert r.scene.c0 == pytest.approx(np.sqrt(7.0))
+
+
+def test_resume_gives_the_same_bits(tmp_path):
+    base = {"dx": 0.0146, "output_dt": 0.02, "series_dt": 0.01}
+    a = Runner(build_scene("dam_break", {**base, "t_end": 0.06}), tmp_path / "a")
+    a.start()
+    ra = a.run(progress=False)
+    b = Runner(build_scene("dam_break", {**base, "t_end": 0.03}), tmp_path / "b")
+    b.start()
+    b.run(progress=False)
+    rb = resume(tmp_path / "b", t_end=0.06, progress=False)
+    assert rb.step == ra.step
+    for k in ("x", "y", "u", "v", "rho", "pid"):
+        assert np.array_equal(getattr(ra.fluid, k), getattr(rb.fluid, k)), k
+    sa, sb = ra.series, rb.series
+    assert np.array_equal(sa["step"].to_numpy(), sb["step"].to_numpy())
+    assert np.array_equal(sa["kinetic_energy"].to_numpy(), sb["kinetic_energy"].to_numpy())
+
+
+SCRIPT = """
+import hashlib, numpy as np
+from sphref.scene import build_scene
+from sphref.run import Runner
+r = Runner(build_scene("dam_break", {"dx": 0.0146, "t_end": 0.03})).run(progress=False)
+f = r.fluid
+print(hashlib.sha256(b"".join(a.tobytes() for a in (f.x, f.y, f.u, f.v, f.rho))).hexdigest())
+"""
+
+
+def test_bit_identical_with_one_and_two_threads():
+    outs = []
+    for n in ("1", "2"):
+        env = dict(os.environ, NUMBA_NUM_THREADS=n)
+        outs.append(subprocess.run([sys.executable, "-c", SCRIPT], env=env, cwd=ROOT, check=True,
+                                   capture_output=True, text=True).stdout.strip())
+    assert outs[0] == outs[1]
