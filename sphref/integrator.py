@@ -1,7 +1,8 @@
 """The time step: rates of eq. (49) from the neighbour sums, and the predictor-corrector (54)-(55).
 
-One stage (:meth:`Solver.rates`) builds the mirror particles of the walls, the neighbour list
-of the fluid among fluid and ghosts, then two gather passes:
+A step builds the mirror particles of the walls and the neighbour list of the fluid among
+fluid and ghosts once (with a skin, :class:`Neighbourhood`); each stage (:meth:`Solver.rates`)
+then makes two gather passes:
 
 1. the corrected velocity G of eq. (52) (absent when ``xsph_eps = 0``);
 2. the density rate M of eq. (50) and the acceleration F of eq. (51), summed term by term.
@@ -19,20 +20,24 @@ from .continuity import continuity_term, reinitialise_density
 from .eos import tait_pressure
 from .kernels import grad_w
 from .momentum import body_force, pressure_term
-from .neighbours import build_cells, neighbour_list, separation
+from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
-from .walls import ghost_state, make_ghosts, reflect_crossed
+from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
+
+SKIN = 0.1  # neighbour-list skin in units of h
 from .xsph import corrected_velocity
 
 
 @njit(cache=True, parallel=True)
-def fluid_rates(nf, x, y, m, rho, p, Gu, Gv, start, index, k, box, bx, by):
-    """M_a (eq. 50) and F_a (eq. 51) of the nf fluid particles, a gather over their neighbours."""
+def fluid_rates(nf, x, y, m, p_rho2, Gu, Gv, start, index, k, box, bx, by):
+    """M_a (eq. 50) and F_a (eq. 51) of the nf fluid particles, a gather over their neighbours.
+
+    ``p_rho2`` holds p_b / rho_b^2 of every source (fluid and ghosts).
+    """
     M = np.empty(nf)
     Fx = np.empty(nf)
     Fy = np.empty(nf)
     for a in prange(nf):
-        pa_rho2 = p[a] / (rho[a] * rho[a])
         sm = 0.0
         fx = 0.0
         fy = 0.0
@@ -41,7 +46,7 @@ def fluid_rates(nf, x, y, m, rho, p, Gu, Gv, start, index, k, box, bx, by):
             dx, dy = separation(x[a], y[a], x[b], y[b], box)
             wx, wy = grad_w(k, dx, dy)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)
-            px, py = pressure_term(m[b], pa_rho2, p[b] / (rho[b] * rho[b]), wx, wy)
+            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)
             fx += px
             fy += py
         M[a] = sm
@@ -59,6 +64,24 @@ class Rates:
     Fy: np.ndarray
     Gu: np.ndarray
     Gv: np.ndarray
+
+
+@dataclass
+class Neighbourhood:
+    """Ghosts and the neighbour list of the fluid among fluid and ghosts.
+
+    Built with a skin: the list holds every pair within support + skin, so it stays valid
+    while no fluid particle has moved more than skin / 2 since it was built (both stages of a
+    step use one list; pairs beyond the support add exactly zero).
+    """
+
+    ghosts: Ghosts
+    nb: Neighbours
+    x: np.ndarray    # sources: fluid, then ghosts
+    y: np.ndarray
+    m: np.ndarray
+    x_ref: np.ndarray  # fluid positions when built
+    y_ref: np.ndarray
 
 
 class Solver:
@@ -82,27 +105,43 @@ class Solver:
         self.bx, self.by = body_force(self.gravity)
         self.reflect = s["wall_crossing"] == "reflect" and bool(scene.walls)
         self.reflections = 0  # particles returned across a wall so far (wall_crossing=reflect)
-        self.last_ghosts = Ghosts.empty()
+        self.skin = SKIN * self.k.h
+        self.rebuilds = 0     # lists rebuilt in a corrector stage (a particle moved > skin/2)
 
-    # -- one stage -------------------------------------------------------------------------
-    def sources(self, fluid: Fluid, t: float):
-        """Fluid and ghost particles, with their densities and pressures, and the neighbour list."""
-        p = tait_pressure(fluid.rho, self.rho0, self.P0, self.gamma)
-        g = make_ghosts(fluid, self.walls, t, self.k.support)
-        self.last_ghosts = g
-        if g.n:
-            rho_g, p_g = ghost_state(g, fluid, p, self.mirror_pressure, self.gravity,
-                                     self.rho0, self.P0, self.gamma)
-            x = np.concatenate([fluid.x, g.x])
-            y = np.concatenate([fluid.y, g.y])
-            m = np.concatenate([fluid.m, fluid.m[g.src]])
-            rho = np.concatenate([fluid.rho, rho_g])
-            p = np.concatenate([p, p_g])
-        else:
-            x, y, m, rho = fluid.x, fluid.y, fluid.m, fluid.rho
-        cells = build_cells(x, y, self.k.support, self.box)
+    # -- neighbours ------------------------------------------------------------------------
+    def neighbourhood(self, fluid: Fluid, t: float) -> Neighbourhood:
+        reach = self.k.support + self.skin
+        g = make_ghosts(fluid, self.walls, t, reach)
+        x, y, m = self._with_ghost_positions(fluid, g)
+        cells = build_cells(x, y, reach, self.box)
         nb = neighbour_list(cells, fluid.x, fluid.y)
-        return x, y, m, rho, p, g, nb
+        return Neighbourhood(g, nb, x, y, m, fluid.x.copy(), fluid.y.copy())
+
+    def _with_ghost_positions(self, fluid: Fluid, g: Ghosts):
+        if not g.n:
+            return fluid.x, fluid.y, fluid.m
+        return (np.concatenate([fluid.x, g.x]), np.concatenate([fluid.y, g.y]),
+                np.concatenate([fluid.m, fluid.m[g.src]]))
+
+    def refresh(self, hood: Neighbourhood, fluid: Fluid, t: float) -> Neighbourhood:
+        """The neighbourhood moved to the fluid's new positions, or rebuilt if it is stale."""
+        dx, dy = separation_array(fluid.x, fluid.y, hood.x_ref, hood.y_ref, self.box)
+        if fluid.n and np.max(dx * dx + dy * dy) > (0.5 * self.skin) ** 2:
+            self.rebuilds += 1
+            return self.neighbourhood(fluid, t)
+        g = place_ghosts(hood.ghosts, fluid, self.walls, t) if hood.ghosts.n else hood.ghosts
+        x, y, m = self._with_ghost_positions(fluid, g)
+        return Neighbourhood(g, hood.nb, x, y, m, hood.x_ref, hood.y_ref)
+
+    def sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
+        """Densities and pressures of fluid and ghosts."""
+        p = tait_pressure(fluid.rho, self.rho0, self.P0, self.gamma)
+        g = hood.ghosts
+        if not g.n:
+            return fluid.rho, p
+        rho_g, p_g = ghost_state(g, fluid, p, self.mirror_pressure, self.gravity,
+                                 self.rho0, self.P0, self.gamma)
+        return np.concatenate([fluid.rho, rho_g]), np.concatenate([p, p_g])
 
     def with_ghosts(self, g: Ghosts, fu: np.ndarray, fv: np.ndarray):
         if not g.n:
@@ -110,18 +149,20 @@ class Solver:
         gu, gv = g.map_vector(fu, fv)
         return np.concatenate([fu, gu]), np.concatenate([fv, gv])
 
-    def rates(self, fluid: Fluid, t: float) -> Rates:
-        nf = fluid.n
-        x, y, m, rho, p, g, nb = self.sources(fluid, t)
-        u, v = self.with_ghosts(g, fluid.u, fluid.v)
+    # -- one stage -------------------------------------------------------------------------
+    def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None) -> Rates:
+        hood = hood or self.neighbourhood(fluid, t)
+        nf, nb, g = fluid.n, hood.nb, hood.ghosts
+        rho, p = self.sources(fluid, t, hood)
         if self.xsph_eps > 0.0:
-            Gu, Gv = corrected_velocity(nf, x, y, m, rho, u, v, nb.start, nb.index, self.k,
-                                        self.box, self.xsph_eps)
+            u, v = self.with_ghosts(g, fluid.u, fluid.v)
+            Gu, Gv = corrected_velocity(nf, hood.x, hood.y, hood.m, rho, u, v, nb.start,
+                                        nb.index, self.k, self.box, self.xsph_eps)
         else:
             Gu, Gv = fluid.u, fluid.v
         Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
-        M, Fx, Fy = fluid_rates(nf, x, y, m, rho, p, Gu_all, Gv_all, nb.start, nb.index,
-                                self.k, self.box, self.bx, self.by)
+        M, Fx, Fy = fluid_rates(nf, hood.x, hood.y, hood.m, p / (rho * rho), Gu_all, Gv_all,
+                                nb.start, nb.index, self.k, self.box, self.bx, self.by)
         return Rates(M, Fx, Fy, Gu, Gv)
 
     # -- the step ---------------------------------------------------------------------------
@@ -137,7 +178,8 @@ class Solver:
 
     def step(self, fluid: Fluid, t: float, dt: float) -> Fluid:
         """Eqs. (54)-(55): the two-stage predictor-corrector; returns the state at t + dt."""
-        r0 = self.rates(fluid, t)
+        hood = self.neighbourhood(fluid, t)
+        r0 = self.rates(fluid, t, hood)
         half = fluid.copy()
         half.rho = fluid.rho + 0.5 * dt * r0.M   # Eq. (54)
         half.u = fluid.u + 0.5 * dt * r0.Fx
@@ -145,7 +187,7 @@ class Solver:
         half.x = fluid.x + 0.5 * dt * r0.Gu
         half.y = fluid.y + 0.5 * dt * r0.Gv
         self.wrap(half, t + 0.5 * dt)
-        r1 = self.rates(half, t + 0.5 * dt)
+        r1 = self.rates(half, t + 0.5 * dt, self.refresh(hood, half, t + 0.5 * dt))
         new = fluid.copy()
         new.rho = fluid.rho + dt * r1.M          # Eq. (55)
         new.u = fluid.u + dt * r1.Fx
@@ -157,9 +199,10 @@ class Solver:
 
     def reinitialise(self, fluid: Fluid, t: float) -> None:
         """Eq. (53) over fluid and ghosts, with the scene's kernel choice."""
-        x, y, m, rho, _, _, nb = self.sources(fluid, t)
-        fluid.rho = reinitialise_density(nb, x, y, m, rho, self.k, self.box, fluid.n,
-                                         self.reinit_kernel)
+        hood = self.neighbourhood(fluid, t)
+        rho, _ = self.sources(fluid, t, hood)
+        fluid.rho = reinitialise_density(hood.nb, hood.x, hood.y, hood.m, rho, self.k, self.box,
+                                         fluid.n, self.reinit_kernel)
 
     def sort_for_locality(self, fluid: Fluid) -> None:
         """Reorder the fluid arrays by cell, so that neighbours sit close in memory."""

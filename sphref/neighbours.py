@@ -53,6 +53,17 @@ def separation(xa, ya, xb, yb, box):
     return dx, dy
 
 
+def separation_array(xa, ya, xb, yb, box: Box):
+    """x_a - x_b for arrays, wrapped to the nearest image in periodic directions."""
+    dx = xa - xb
+    dy = ya - yb
+    if box.Lx > 0.0:
+        dx = dx - box.Lx * np.rint(dx / box.Lx)
+    if box.Ly > 0.0:
+        dy = dy - box.Ly * np.rint(dy / box.Ly)
+    return dx, dy
+
+
 @dataclass
 class CellList:
     """Sources binned into cells and sorted by cell (stable, so deterministic).

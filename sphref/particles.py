@@ -75,15 +75,17 @@ class Ghosts:
     cx: np.ndarray
     cy: np.ndarray
     kind: np.ndarray
+    chain: np.ndarray  # (n, 2): the walls (indices) that reflect the source, in order; -1 none
 
     @property
     def n(self) -> int:
-        return self.x.size
+        return self.src.size
 
     @classmethod
     def empty(cls) -> "Ghosts":
         z = np.empty(0)
-        return cls(z, z, np.empty(0, np.int64), z, z, z, z, np.empty(0, np.int8))
+        return cls(z, z, np.empty(0, np.int64), z, z, z, z, np.empty(0, np.int8),
+                   np.empty((0, 2), np.int64))
 
     def map_vector(self, fu: np.ndarray, fv: np.ndarray):
         """The ghosts' copy of a fluid vector field (velocity, corrected velocity)."""

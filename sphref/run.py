@@ -7,6 +7,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -15,6 +16,9 @@ from .eos import tait_pressure
 from .integrator import Solver
 from .particles import Fluid
 from .timestep import check_fixed_dt, stability_limits
+
+
+PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
 
 
 class InstabilityError(RuntimeError):
@@ -59,6 +63,8 @@ class Runner:
         self.reorder_every = int(s["reorder_every"])
         self.output_dt = float(s["output_dt"])
         self.series_dt = float(s["series_dt"])
+        self.threads = int(s["threads"]) or (1 if scene.fluid.n < PARALLEL_FROM else
+                                              numba.config.NUMBA_NUM_THREADS)
         if self.fixed_dt > 0.0:
             limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, self.solver.gravity,
                                       0.0, self.cfl)
@@ -139,6 +145,8 @@ class Runner:
                                   "[{elapsed}<{remaining}, {rate_fmt}{postfix}]")
         wall0 = time.perf_counter()
         dt = self.time_step(fluid)
+        threads_before = numba.get_num_threads()
+        numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
         try:
             if step == 0:
                 self.check(fluid, step, t)
@@ -179,6 +187,7 @@ class Runner:
                 self.write_failure(fluid, t, step, err, rows)
             raise
         finally:
+            numba.set_num_threads(threads_before)
             if bar is not None:
                 bar.close()
         wall = time.perf_counter() - wall0

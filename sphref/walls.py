@@ -65,47 +65,71 @@ class Wall:
         return self.side * (coord - self.position(t))
 
 
+def _reflect(wall: Wall, t: float, x, y, sx, sy, ox, oy):
+    """Apply one wall's mirror map to positions and to the affine velocity map (s, o)."""
+    w, vn, vt = wall.position(t), wall.velocity(t), wall.tangential(t)
+    if wall.axis == 0:
+        x = 2.0 * w - x
+        sx, ox = -sx, -ox + 2.0 * vn          # normal component reversed about v_wall
+        if wall.slip == "no":
+            sy, oy = -sy, -oy + 2.0 * vt      # tangential component too
+    else:
+        y = 2.0 * w - y
+        sy, oy = -sy, -oy + 2.0 * vn
+        if wall.slip == "no":
+            sx, ox = -sx, -ox + 2.0 * vt
+    return x, y, sx, sy, ox, oy
+
+
+def place_ghosts(g: Ghosts, fluid: Fluid, walls, t: float) -> Ghosts:
+    """Positions and velocity maps of the ghosts ``g`` (their sources and wall chains) at ``t``."""
+    n = g.src.size
+    x, y = fluid.x[g.src].copy(), fluid.y[g.src].copy()
+    sx, sy, ox, oy = np.ones(n), np.ones(n), np.zeros(n), np.zeros(n)
+    for first, second in np.unique(g.chain, axis=0):
+        sel = (g.chain[:, 0] == first) & (g.chain[:, 1] == second)
+        parts = [x[sel], y[sel], sx[sel], sy[sel], ox[sel], oy[sel]]
+        for wi in (first, second):
+            if wi >= 0:
+                parts = list(_reflect(walls[wi], t, *parts))
+        x[sel], y[sel], sx[sel], sy[sel], ox[sel], oy[sel] = parts
+    return Ghosts(x, y, g.src, sx, sy, ox, oy, g.kind, g.chain)
+
+
 def make_ghosts(fluid: Fluid, walls, t: float, support: float) -> Ghosts:
-    """Mirror particles of every wall (and of their corners) at time ``t``."""
+    """Mirror particles of every wall (and of their corners) within ``support`` at time ``t``.
+
+    Walls are taken in order; each reflects the fluid and the ghosts of the walls before it,
+    so a corner's particles are reflected twice.  A ghost remembers its source and its chain
+    of walls, so :func:`place_ghosts` can move it with its source (neighbour lists kept over
+    both stages of a step).
+    """
     if not walls:
         return Ghosts.empty()
     n = fluid.n
-    # candidates to reflect: the fluid (identity map), then each wall's ghosts in turn
-    cx_, cy_ = fluid.x, fluid.y
+    cand_x, cand_y = fluid.x, fluid.y            # candidates: the fluid, then the ghosts so far
     src = np.arange(n, dtype=np.int64)
-    sx = np.ones(n)
-    sy = np.ones(n)
-    ox = np.zeros(n)
-    oy = np.zeros(n)
+    chain = np.full((n, 2), -1, dtype=np.int64)
     kind = np.zeros(n, np.int8)
-    for wall in walls:
-        d = wall.signed_distance(cx_, cy_, t)
-        near = (d >= 0.0) & (d < support)
-        w = wall.position(t)
-        vn = wall.velocity(t)
-        vt = wall.tangential(t)
-        gx, gy = cx_[near].copy(), cy_[near].copy()
-        gsx, gsy = sx[near].copy(), sy[near].copy()
-        gox, goy = ox[near].copy(), oy[near].copy()
+    for wi, wall in enumerate(walls):
+        d = wall.signed_distance(cand_x, cand_y, t)
+        near = np.nonzero((d >= 0.0) & (d < support) & (chain[:, 1] < 0))[0]
+        new_chain = chain[near].copy()
+        slot = (new_chain[:, 0] >= 0).astype(np.int64)
+        new_chain[np.arange(near.size), slot] = wi
+        gx, gy = cand_x[near], cand_y[near]
         if wall.axis == 0:
-            gx = 2.0 * w - gx
-            gsx, gox = -gsx, -gox + 2.0 * vn        # normal component reversed about v_wall
-            if wall.slip == "no":
-                gsy, goy = -gsy, -goy + 2.0 * vt    # tangential component too
+            gx = 2.0 * wall.position(t) - gx
         else:
-            gy = 2.0 * w - gy
-            gsy, goy = -gsy, -goy + 2.0 * vn
-            if wall.slip == "no":
-                gsx, gox = -gsx, -gox + 2.0 * vt
-        cx_ = np.concatenate([cx_, gx])
-        cy_ = np.concatenate([cy_, gy])
+            gy = 2.0 * wall.position(t) - gy
+        cand_x = np.concatenate([cand_x, gx])
+        cand_y = np.concatenate([cand_y, gy])
         src = np.concatenate([src, src[near]])
-        sx = np.concatenate([sx, gsx])
-        sy = np.concatenate([sy, gsy])
-        ox = np.concatenate([ox, gox])
-        oy = np.concatenate([oy, goy])
-        kind = np.concatenate([kind, np.full(gx.size, wall.kind, np.int8)])
-    return Ghosts(cx_[n:], cy_[n:], src[n:], sx[n:], sy[n:], ox[n:], oy[n:], kind[n:])
+        chain = np.concatenate([chain, new_chain])
+        kind = np.concatenate([kind, np.full(near.size, wall.kind, np.int8)])
+    g = Ghosts.empty()
+    g = Ghosts(g.x, g.y, src[n:], g.sx, g.sy, g.cx, g.cy, kind[n:], chain[n:])
+    return place_ghosts(g, fluid, walls, t)
 
 
 def ghost_state(ghosts: Ghosts, fluid: Fluid, p: np.ndarray, mode: str, gravity: float,

@@ -6,7 +6,8 @@
     python -m verification --tier quick --write-baseline     # make baseline
     python -m verification --case kernel_unity
 
-Exit status: 1 when a verdict is FAIL or a baseline comparison fails, else 0.
+Exit status: 1 when a verdict is FAIL (not with --compare-baseline, which judges regression
+only, apart from accuracy) or a baseline comparison fails, else 0.
 """
 from __future__ import annotations
 
@@ -48,7 +49,8 @@ def main(argv=None) -> int:
             write_case(res, args.out)
         verdicts = ", ".join(f"{m}: {v}" for m, v in res.verdicts.items())
         print(f"{name} [{args.tier}]  {verdicts}")
-        if FAIL in res.verdicts.values():
+        if FAIL in res.verdicts.values() and not args.compare_baseline:
+            # accuracy verdicts fail `make verify`; the regression run judges regression only
             failed.append(f"{name}: verdict FAIL")
         if args.write_baseline:
             meta = {"case": name, "tier": args.tier,

@@ -30,8 +30,9 @@ PASS, DEVIATES, FAIL = "PASS", "DEVIATES", "FAIL"
 class Expect:
     """One expectation of a method.
 
-    kind: ``at_most`` (metric <= value on every selected row, or at the finest rung when
-    ``at='finest'``), ``order_at_least`` / ``order_at_most`` (observed order of the finest
+    kind: ``at_most`` (metric <= value on every selected row, at the finest rung when
+    ``at='finest'``, or at the rung ``at`` when it is a number; a tier without that rung
+    skips the check), ``order_at_least`` / ``order_at_most`` (observed order of the finest
     pair of rungs), ``close_to`` (|metric / value - 1| <= rtol on every selected row).
     ``where`` selects rows by variant columns; ``value`` may be a function of the row for
     ``close_to`` and ``at_most`` (a prediction from the formula).
@@ -70,6 +71,11 @@ class Case:
     theory: str = ""
     plot_where: dict = field(default_factory=dict)
     headline: tuple | None = None  # (metric, where) whose finest-pair order the summary quotes
+    extra_plot: Callable | None = None  # (result, folder) -> writes case-specific figures
+    tier_variants: dict = field(default_factory=dict)  # tier -> variants, where not all run
+
+    def variants_for(self, tier: str) -> tuple:
+        return self.tier_variants.get(tier, self.variants)
     findings: Callable[[pd.DataFrame], list[str]] | None = None
 
 
@@ -113,7 +119,7 @@ def observed_orders(df: pd.DataFrame, case: Case) -> pd.DataFrame:
 def _check(df: pd.DataFrame, ex: Expect) -> tuple[bool, str]:
     rows = _select(df, ex.method, ex.where)
     if rows.empty:
-        return False, "no rows selected"
+        return True, "not applicable: no run of this selection in this tier"
     if ex.kind in ("order_at_least", "order_at_most"):
         # the observed order of each selected variant's finest pair of rungs
         col = f"order_{ex.metric}"
@@ -127,6 +133,10 @@ def _check(df: pd.DataFrame, ex: Expect) -> tuple[bool, str]:
         return bool(np.all(vals <= ex.value)), f"finest-pair order max {vals.max():.3g} (need <= {ex.value})"
     if ex.at == "finest":
         rows = rows[rows["resolution"] == rows["resolution"].max()]
+    elif ex.at != "all":
+        rows = rows[rows["resolution"] == ex.at]
+        if rows.empty:
+            return True, f"not run in this tier (needs {ex.at})"
     vals = rows[ex.metric].to_numpy(dtype=float)
     if callable(ex.value):
         target = np.array([ex.value(r) for _, r in rows.iterrows()], dtype=float)
@@ -171,7 +181,7 @@ def run_case(case: Case, tier: str = "full", progress: bool = True) -> Result:
     if tier not in case.ladder:
         raise ValueError(f"tier={tier!r} is unknown for case {case.name}; allowed {sorted(case.ladder)}")
     ladder = case.ladder[tier]
-    jobs = list(itertools.product(case.methods, case.variants, ladder))
+    jobs = list(itertools.product(case.methods, case.variants_for(tier), ladder))
     records = []
     bar = None
     if progress:
@@ -181,13 +191,15 @@ def run_case(case: Case, tier: str = "full", progress: bool = True) -> Result:
         t0 = time.perf_counter()
         metrics = case.measure(method, variant, res)
         wall = time.perf_counter() - t0
+        if bar is not None:
+            bar.update()
+        if metrics is None:  # this variant does not run at this rung
+            continue
         rec = {"method": method}
         rec.update({f"v_{k}": v for k, v in variant.items()})
         rec.update(resolution=res, spacing=case.spacing(res), wall_s=wall)
         rec.update(metrics)
         records.append(rec)
-        if bar is not None:
-            bar.update()
     if bar is not None:
         bar.close()
     df = pd.DataFrame.from_records(records)
@@ -201,6 +213,8 @@ def _prefixed(case: Case) -> Case:
     """The case with variant keys and ``where`` filters in the table's ``v_`` columns."""
     from dataclasses import replace
     variants = tuple({f"v_{k}": v for k, v in var.items()} for var in case.variants)
+    tiers = {t: tuple({f"v_{k}": v for k, v in var.items()} for var in vs)
+             for t, vs in case.tier_variants.items()}
     exps = tuple(replace(e, where={f"v_{k}": v for k, v in e.where.items()})
                  for e in case.expectations)
-    return replace(case, variants=variants, expectations=exps)
+    return replace(case, variants=variants, expectations=exps, tier_variants=tiers)

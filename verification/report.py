@@ -121,6 +121,7 @@ def write_case(res: Result, outdir: Path | None = None) -> Path:
     prov = provenance()
     df.to_csv(outdir / f"{case.name}.csv", index=False)
     plot_case(res, outdir / f"{case.name}.png")
+    extra = case.extra_plot(res, outdir) if case.extra_plot else []
     lines = [f"# {case.title}", "",
              f"*case* `{case.name}` · *tier* {res.tier} · *commit* {prov['commit']} · {prov['date']}"
              f" · numpy {prov['numpy']}, numba {prov['numba']}", "",
@@ -135,7 +136,9 @@ def write_case(res: Result, outdir: Path | None = None) -> Path:
         "## Checks", "", _fmt(res.checks), ""]
     if res.findings:
         lines += ["## Findings", ""] + [f"- {f}" for f in res.findings] + [""]
-    lines += [f"![{case.name}]({case.name}.png)", "", "## Table", "",
+    lines += [f"![{case.name}]({case.name}.png)", ""]
+    lines += [f"![{Path(e).stem}]({Path(e).name})" for e in extra] + [""]
+    lines += ["## Table", "",
               _fmt(df.drop(columns=["spacing"])), ""]
     (outdir / f"{case.name}.md").write_text("\n".join(lines))
     summary = {"case": case.name, "title": case.title, "tier": res.tier,

@@ -1,4 +1,4 @@
 """The verification cases, by name (each module declares one ``CASE``)."""
-from . import gradient_reproduction, kernel_unity
+from . import gradient_reproduction, hydrostatic_column, kernel_unity
 
-CASES = {c.name: c for c in (kernel_unity.CASE, gradient_reproduction.CASE)}
+CASES = {c.name: c for c in (kernel_unity.CASE, gradient_reproduction.CASE, hydrostatic_column.CASE)}

@@ -1,0 +1,185 @@
+"""Case ``hydrostatic_column``: still water in a tank with mirror walls stays still."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sphref.eos import tait_pressure
+from sphref.run import Runner
+from sphref.scene import build_scene
+from sphref.scenes import tait_column_density
+
+from ..harness import Case, Expect
+
+DEPTH = 1.0   # H [m]
+WIDTH = 0.5   # tank width [m]
+G = 9.81
+RHO0 = 1000.0
+T_END = 2.0   # [s]
+T_LONG = 20.0
+LONG_AT = 20  # H/dx of the long stability run
+PROFILES: dict = {}  # (method, variant key, H/dx) -> (y, p, p_exact) for the profile plot
+
+
+def exact_incompressible(y):
+    """p = rho0 g (H - y): the incompressible hydrostatic pressure [Pa]."""
+    return RHO0 * G * (DEPTH - np.asarray(y))
+
+
+def exact_tait(y, P0, gamma=7.0):
+    """The exact weakly-compressible column of eq. (6) (``tait_column_density``) [Pa]."""
+    return tait_pressure(tait_column_density(DEPTH - np.asarray(y), RHO0, P0, gamma, G),
+                         RHO0, P0, gamma)
+
+
+def measure(method: str, variant: dict, n: int):
+    long = variant["duration"] == "long"
+    if long and (n != LONG_AT or variant["sound_speed"] != "rule"):
+        return None
+    params = {"depth": DEPTH, "width": WIDTH, "dx": DEPTH / n, "mirror_pressure": method,
+              "sound_speed": variant["sound_speed"], "t_end": T_LONG if long else T_END,
+              "series_dt": 0.05}
+    if variant["sound_speed"] == "paper":
+        # the paper's P0 = 1e3 Pa compresses a 1 m column by ~45 %: widen the guard's band
+        params["density_band"] = 0.9
+    scene = build_scene("hydrostatic_column", params)
+    res = Runner(scene).run(progress=False)
+    f, P0 = res.fluid, scene.P0
+    p = tait_pressure(f.rho, RHO0, P0, 7.0)
+    scale = RHO0 * G * DEPTH
+    p_inc, p_wc = exact_incompressible(f.y), exact_tait(f.y, P0)
+    PROFILES[(method, variant["sound_speed"], variant["duration"], n)] = (f.y.copy(), p, p_wc)
+    series = res.series
+    return {
+        "p_err_incompressible": float(np.sqrt(np.mean((p - p_inc) ** 2)) / scale),
+        "p_err_tait": float(np.sqrt(np.mean((p - p_wc) ** 2)) / scale),
+        "max_speed_over_sqrt_gH": float(np.hypot(f.u, f.v).max() / math.sqrt(G * DEPTH)),
+        "peak_speed_over_sqrt_gH": float(series["max_speed"].max() / math.sqrt(G * DEPTH)),
+        "wall_crossings": float(series["wall_reflections"].iloc[-1]),
+        "surface_drift_over_dx": float(abs(series["surface_drift_over_dx"].iloc[-1])),
+        "compression": float(f.rho.max() / RHO0 - 1.0),
+        "compression_exact": float(tait_column_density(DEPTH, RHO0, P0, 7.0, G) / RHO0 - 1.0),
+        "c0": scene.c0, "steps": res.step,
+    }
+
+
+METHODS = ("hydrostatic", "copy")
+VARIANTS = tuple({"sound_speed": c, "duration": d}
+                 for c in ("rule", "paper") for d in ("2s", "long"))
+DEFAULT = {"sound_speed": "rule", "duration": "2s"}
+
+THEORY = r"""
+A resting column must stay at rest with p = rho0 g (H - y).  Two errors are told apart:
+the weak compressibility of eq. (6) (the exact Tait column, `tait_column_density`, differs
+from the incompressible one by O(g H / c0^2); with c0 = 10 sqrt(g H) about 0.5 % at the
+bottom), and the SPH error (against the exact Tait column).  Mirror particles that copy the
+pressure of their source (the paper's words) make the pressure even across the bottom, so the
+SPH gradient near the bottom sees a kink and underestimates rho0 g: the bottom layer compresses
+until the density error makes up for it, an O(h) pressure error near the wall.  Mirrors that
+carry the source pressure along the hydrostatic gradient (sphref's default) continue the field
+linearly and remove that error.  The free surface loses half the kernel support, so the top
+layer keeps an O(h) error with either choice; the global L2 error should fall at about first
+order.  The paper's P0 = 1e3 Pa gives c0 = 2.65 m/s < sqrt(g H) = 3.1 m/s at H = 1 m: the
+column itself compresses by (1 + (gamma-1) g H / c0^2)^(1/(gamma-1)) - 1 = 45 %.
+"""
+
+EXPECTATIONS = (
+    Expect("hydrostatic", "p_err_incompressible", "at_most", 0.01,
+           "issue target: pressure L2 error <= 1 % of rho0 g H at H/dx = 40, t = 2 s, defaults",
+           where=DEFAULT, at=40),
+    Expect("hydrostatic", "max_speed_over_sqrt_gH", "at_most", 0.01,
+           "issue target: spurious speed <= 1 % of sqrt(g H) at t = 2 s, defaults",
+           where=DEFAULT, at=40),
+    Expect("hydrostatic", "wall_crossings", "at_most", 0.0,
+           "no particle may cross a wall (each crossing is counted before it is reflected back)"),
+    Expect("copy", "wall_crossings", "at_most", 0.0,
+           "no particle may cross a wall (each crossing is counted before it is reflected back)"),
+    Expect("hydrostatic", "compression", "close_to", lambda row: row["compression_exact"],
+           "a resting column must reproduce the exact Tait column, also when strongly compressed",
+           where={"sound_speed": "paper", "duration": "2s"}, rtol=0.05),
+    Expect("hydrostatic", "max_speed_over_sqrt_gH", "at_most", 0.01,
+           "stability: still at rest (1 % of sqrt(g H)) after 20 s", where={"duration": "long"}),
+    Expect("copy", "max_speed_over_sqrt_gH", "at_most", 0.01,
+           "stability: still at rest (1 % of sqrt(g H)) after 20 s", where={"duration": "long"}),
+)
+
+
+def findings(df):
+    out = []
+    d = df[(df["v_sound_speed"] == "rule") & (df["v_duration"] == "2s")]
+    for m in METHODS:
+        s = d[d["method"] == m].sort_values("resolution")
+        if s.empty:
+            continue
+        parts = ", ".join(f"H/dx={int(r.resolution)}: {100 * r.p_err_incompressible:.3f} % "
+                          f"(vs Tait {100 * r.p_err_tait:.3f} %), max|v| "
+                          f"{100 * r.max_speed_over_sqrt_gH:.3f} % sqrt(gH)"
+                          for r in s.itertuples())
+        out.append(f"mirror pressure {m}: pressure L2 error against rho0 g (H - y): {parts}.")
+    p = df[(df["v_sound_speed"] == "paper") & (df["v_duration"] == "2s")]
+    if not p.empty:
+        r = p.sort_values("resolution").iloc[-1]
+        out.append(f"the paper's preset (P0 = 1e3 Pa, c0 = {r['c0']:.2f} m/s) compresses the 1 m "
+                   f"column by {100 * r['compression']:.1f} % (exact Tait column "
+                   f"{100 * r['compression_exact']:.1f} %); its pressure then differs from "
+                   f"rho0 g (H - y) by {100 * r['p_err_incompressible']:.1f} % of rho0 g H (L2).")
+    long = df[df["v_duration"] == "long"]
+    for r in long.itertuples():
+        out.append(f"long run ({T_LONG:g} s, H/dx = {LONG_AT}, mirror pressure {r.method}): "
+                   f"max|v| {100 * r.max_speed_over_sqrt_gH:.3f} % sqrt(gH) at the end, peak "
+                   f"{100 * r.peak_speed_over_sqrt_gH:.3f} %, {int(r.wall_crossings)} wall crossings, "
+                   f"surface drift {r.surface_drift_over_dx:.3f} dx.")
+    return out
+
+
+def plot_profiles(res, outdir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for ax, m in zip(axes, METHODS):
+        for (meth, c, d, n), (y, p, p_wc) in sorted(PROFILES.items()):
+            if meth != m or c != "rule" or d != "2s":
+                continue
+            order = np.argsort(y)
+            ax.plot((p - p_wc)[order] / (RHO0 * G * DEPTH) * 100, y[order], ".", ms=2,
+                    label=f"H/dx = {n}")
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_xlabel("(p - p_Tait) / (rho0 g H) [%]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"pressure error at t = {T_END:g} s, mirror pressure {m}")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = outdir / "hydrostatic_column_profiles.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+CASE = Case(
+    name="hydrostatic_column",
+    title="Hydrostatic column: still water in a tank with mirror walls",
+    equations=("(6)", "(7)", "(50)", "(51)", "(52)", "(53)", "(54)", "(55)", "Fig. 1"),
+    requirement=("sphref shall keep a resting water column at rest: pressure L2 error at most "
+                 "1 % of rho0 g H and spurious speed at most 1 % of sqrt(g H) at t = 2 s with "
+                 "the default settings at H/dx = 40, with no particle crossing a wall."),
+    exact=exact_incompressible,
+    observable="particle pressure p(rho) against rho0 g (H - y) and the exact Tait column; particle speeds",
+    norm="L2 over all fluid particles (pressure), max (speed)",
+    methods=METHODS,
+    variants=VARIANTS,
+    ladder={"quick": (10, 20), "full": (20, 40, 80)},
+    resolution="H/dx",
+    spacing=lambda n: DEPTH / n,
+    metrics=("p_err_incompressible", "p_err_tait", "max_speed_over_sqrt_gH", "wall_crossings",
+             "surface_drift_over_dx", "compression"),
+    expectations=EXPECTATIONS,
+    measure=measure,
+    theory=THEORY,
+    plot_where={"sound_speed": "rule", "duration": "2s"},
+    findings=findings,
+    headline=("p_err_tait", DEFAULT),
+    extra_plot=plot_profiles,
+    tier_variants={"quick": tuple(v for v in VARIANTS if v["duration"] == "2s")},
+)
