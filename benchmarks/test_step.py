@@ -73,3 +73,9 @@ def test_step_periodic_without_walls(benchmark, n):
     sc = column(n, gravity=0.0, c0=10.0)
     sc.walls, sc.box = [], periodic_box((0.0, 1.0), (0.0, 1.0))
     bench_step(benchmark, sc, "step: periodic box, no walls (no ghosts built)")
+
+
+@pytest.mark.parametrize("form", ["szmidt2014", "morris1997", "monaghan1992"])
+def test_step_dam_break_viscous(benchmark, form):
+    sc = dam(100_000, viscosity=form, mu=1.0e-3)
+    bench_step(benchmark, sc, f"step: dam break, viscosity {form} (compare the inviscid step)")

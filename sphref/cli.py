@@ -1,4 +1,5 @@
-"""The command line: ``sphref run SCENE``, ``sphref scenes``, ``sphref resume DIR``."""
+"""The command line: ``sphref run SCENE``, ``sphref scenes``, ``sphref resume DIR``,
+``sphref plot DIR``."""
 from __future__ import annotations
 
 import argparse
@@ -52,6 +53,17 @@ def cmd_run(args) -> int:
           f"dx = {scene.dx:.4g} m -> {out}")
     res = runner.run(progress=not args.quiet)
     print(f"sphref: finished t = {res.t:.4g} s in {res.step} steps, {res.wall_s:.1f} s wall")
+    if not args.no_plots:
+        from .plots import plot_run
+        for path in plot_run(out):
+            print(f"sphref: wrote {path}")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from .plots import plot_run
+    for path in plot_run(Path(args.dir)):
+        print(f"sphref: wrote {path}")
     return 0
 
 
@@ -73,6 +85,7 @@ def main(argv=None) -> int:
     r.add_argument("--t-end", type=float, help="end time [s]")
     r.add_argument("--force", action="store_true", help="overwrite an existing run directory")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--no-plots", action="store_true", help="write no figures")
     r.set_defaults(func=cmd_run)
     s = sub.add_parser("scenes", help="list the scenes with their parameters")
     s.set_defaults(func=cmd_scenes)
@@ -81,6 +94,9 @@ def main(argv=None) -> int:
     c.add_argument("--t-end", type=float, help="new end time [s]")
     c.add_argument("--quiet", action="store_true")
     c.set_defaults(func=cmd_resume)
+    pl = sub.add_parser("plot", help="figures of a run directory (snapshots, series)")
+    pl.add_argument("dir")
+    pl.set_defaults(func=cmd_plot)
     args = ap.parse_args(argv)
     from .run import InstabilityError
     try:

@@ -7,7 +7,8 @@ then makes two gather passes:
 1. the corrected velocity G of eq. (52) (absent when ``xsph_eps = 0``);
 2. the density rate M of eq. (50) and the acceleration F of eq. (51), summed term by term.
 
-Only what the scene needs is computed: no ghosts without walls, no XSPH pass when it is off.
+Only what the scene needs is computed: no ghosts without walls, no XSPH pass when it is off,
+no viscous term in the loop of an inviscid scene (``fluid_rates`` has none).
 """
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from numba import njit, prange
 from .continuity import continuity_term, reinitialise_density
 from .eos import tait_pressure
 from .kernels import grad_w
-from .momentum import body_force, pressure_term
+from .momentum import pressure_term
+from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
 from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
 from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
@@ -30,7 +32,7 @@ from .xsph import corrected_velocity
 
 @njit(cache=True, parallel=True)
 def fluid_rates(nf, x, y, m, p_rho2, Gu, Gv, start, index, k, box, bx, by):
-    """M_a (eq. 50) and F_a (eq. 51) of the nf fluid particles, a gather over their neighbours.
+    """Eq. (50) and eq. (51): M_a and F_a of the nf fluid particles, gathered over neighbours.
 
     ``p_rho2`` holds p_b / rho_b^2 of every source (fluid and ghosts).
     """
@@ -49,6 +51,38 @@ def fluid_rates(nf, x, y, m, p_rho2, Gu, Gv, start, index, k, box, bx, by):
             px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)
             fx += px
             fy += py
+        M[a] = sm
+        Fx[a] = fx + bx
+        Fy[a] = fy + by
+    return M, Fx, Fy
+
+
+@njit(cache=True, parallel=True)
+def fluid_rates_viscous(nf, x, y, m, rho, p_rho2, u, v, Gu, Gv, start, index, k, box, bx, by,
+                        form, mu, c0, alpha, beta):
+    """:func:`fluid_rates` with the viscous term of eq. (46) (or an alternative) in the sum.
+
+    ``form`` is one of :data:`sphref.viscosity.FORMS`; ``u, v`` are the particle velocities
+    of every source (the viscous terms act on v, not on the corrected G).
+    """
+    M = np.empty(nf)
+    Fx = np.empty(nf)
+    Fy = np.empty(nf)
+    for a in prange(nf):
+        sm = 0.0
+        fx = 0.0
+        fy = 0.0
+        for n in range(start[a], start[a + 1]):
+            b = index[n]
+            dx, dy = separation(x[a], y[a], x[b], y[b], box)
+            r2 = dx * dx + dy * dy
+            wx, wy = grad_w(k, dx, dy)
+            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)
+            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)
+            tx, ty = viscous_term(form, m[b], rho[a], rho[b], mu, dx, dy, u[a] - u[b],
+                                  v[a] - v[b], wx, wy, r2, k.h, c0, alpha, beta)
+            fx += px + tx
+            fy += py + ty
         M[a] = sm
         Fx[a] = fx + bx
         Fy[a] = fy + by
@@ -102,7 +136,13 @@ class Solver:
         self.mirror_pressure = s["mirror_pressure"]
         self.reinit_every = int(s["reinit_every"])
         self.reinit_kernel = s["reinit_kernel"]
-        self.bx, self.by = body_force(self.gravity)
+        self.bx, self.by = scene.body_force
+        self.body = float(np.hypot(self.bx, self.by))  # |b| for the body-force dt limit
+        self.viscosity = FORMS[s["viscosity"]]
+        self.mu = float(s["mu"])
+        self.nu = self.mu / self.rho0 if self.viscosity != NONE else 0.0
+        self.alpha = float(s["alpha"]) or monaghan_alpha(self.nu, self.k.h, self.c0)
+        self.beta = float(s["beta"])
         self.reflect = s["wall_crossing"] == "reflect" and bool(scene.walls)
         self.reflections = 0  # particles returned across a wall so far (wall_crossing=reflect)
         self.skin = SKIN * self.k.h
@@ -161,8 +201,15 @@ class Solver:
         else:
             Gu, Gv = fluid.u, fluid.v
         Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
-        M, Fx, Fy = fluid_rates(nf, hood.x, hood.y, hood.m, p / (rho * rho), Gu_all, Gv_all,
-                                nb.start, nb.index, self.k, self.box, self.bx, self.by)
+        if self.viscosity == NONE:
+            M, Fx, Fy = fluid_rates(nf, hood.x, hood.y, hood.m, p / (rho * rho), Gu_all, Gv_all,
+                                    nb.start, nb.index, self.k, self.box, self.bx, self.by)
+        else:
+            u, v = self.with_ghosts(g, fluid.u, fluid.v)
+            M, Fx, Fy = fluid_rates_viscous(nf, hood.x, hood.y, hood.m, rho, p / (rho * rho),
+                                            u, v, Gu_all, Gv_all, nb.start, nb.index, self.k,
+                                            self.box, self.bx, self.by, self.viscosity, self.mu,
+                                            self.c0, self.alpha, self.beta)
         return Rates(M, Fx, Fy, Gu, Gv)
 
     # -- the step ---------------------------------------------------------------------------
@@ -177,7 +224,7 @@ class Solver:
             fluid.y = b.y0 + np.mod(fluid.y - b.y0, b.Ly)
 
     def step(self, fluid: Fluid, t: float, dt: float) -> Fluid:
-        """Eqs. (54)-(55): the two-stage predictor-corrector; returns the state at t + dt."""
+        """Eq. (54) and eq. (55): the two-stage predictor-corrector; the state at t + dt."""
         hood = self.neighbourhood(fluid, t)
         r0 = self.rates(fluid, t, hood)
         half = fluid.copy()

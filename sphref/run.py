@@ -37,12 +37,13 @@ class RunResult:
     series: pd.DataFrame
     wall_s: float
     dt_last: float
+    clock: dict  # where to continue: runner.run(t_end, result.fluid, result.clock)
 
 
 def resolved_values(scene, solver: Solver) -> dict:
     s = scene.params
     h = scene.kernel.h
-    limits = stability_limits(h, scene.c0, scene.u_max, solver.gravity, 0.0, s["cfl"])
+    limits = stability_limits(h, scene.c0, scene.u_max, solver.body, solver.nu, s["cfl"])
     return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
             "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] > 0 else "automatic",
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
@@ -66,8 +67,8 @@ class Runner:
         self.threads = int(s["threads"]) or (1 if scene.fluid.n < PARALLEL_FROM else
                                               numba.config.NUMBA_NUM_THREADS)
         if self.fixed_dt > 0.0:
-            limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, self.solver.gravity,
-                                      0.0, self.cfl)
+            limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, self.solver.body,
+                                      self.solver.nu, self.cfl)
             check_fixed_dt(self.fixed_dt, limits, bool(s["force_dt"]))
 
     # -- time step ---------------------------------------------------------------------------
@@ -75,8 +76,8 @@ class Runner:
         if self.fixed_dt > 0.0:
             return self.fixed_dt
         v_max = float(np.sqrt((fluid.u ** 2 + fluid.v ** 2).max())) if fluid.n else 0.0
-        limits = stability_limits(self.scene.kernel.h, self.scene.c0, v_max, self.solver.gravity,
-                                  0.0, self.cfl)
+        limits = stability_limits(self.scene.kernel.h, self.scene.c0, v_max, self.solver.body,
+                                  self.solver.nu, self.cfl)
         return min(limits.values())
 
     # -- guard -------------------------------------------------------------------------------
@@ -194,7 +195,9 @@ class Runner:
         if self.run_dir is not None:
             io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
         series = self.read_series() if self.run_dir is not None else pd.DataFrame(kept)
-        return RunResult(fluid, t, step, series, wall, dt)
+        clock = {"t": t, "step": step, "next_output": next_out, "next_series": next_ser,
+                 "snapshot": snap, "reflections": self.solver.reflections}
+        return RunResult(fluid, t, step, series, wall, dt, clock)
 
     # -- run directory -----------------------------------------------------------------------
     def start(self, force: bool = False) -> None:

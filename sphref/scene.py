@@ -83,6 +83,14 @@ SOLVER_PARAMS = (
     Param("rho0", 1000.0, "kg/m^3", "reference density", 1.0, 1e5),
     Param("gamma", 7.0, "-", "Tait exponent of eq. (6)", 1.0, 10.0),
     Param("gravity", 9.81, "m/s^2", "gravitational acceleration g, b = (0, -g)", 0.0, 100.0),
+    Param("viscosity", "none", "-",
+          "viscous force: none, szmidt2014 (the paper, eqs. 46-47), szmidt2014_rescaled (x 4/5), "
+          "morris1997, monaghan1992", choices=("none", "szmidt2014", "szmidt2014_rescaled",
+                                               "morris1997", "monaghan1992")),
+    Param("mu", 1.0e-3, "Pa s", "dynamic viscosity (water: 1.0e-3) when viscosity is not none",
+          0.0, 1e6),
+    Param("alpha", 0.0, "-", "Monaghan (1992) alpha; 0 matches mu: alpha = 8 nu / (h c0)", 0.0, 1e6),
+    Param("beta", 0.0, "-", "Monaghan (1992) beta", 0.0, 1e6),
     Param("sound_speed", "rule", "-",
           "rule: c0 = 10 max(sqrt(g H), U_max) (default); paper: P0 = 1e3 Pa, c0 = 2.65 m/s",
           choices=("rule", "paper")),
@@ -129,6 +137,7 @@ class Scene:
     c0: float = 0.0              # resolved sound speed [m/s]
     P0: float = 0.0              # resolved Tait reference pressure [Pa]
     t_end: float = 1.0
+    body_force: tuple = (0.0, 0.0)  # b = (bx, by) [m/s^2]; scenes with gravity: (0, -g)
     diagnostics: Callable | None = None   # (fluid, t) -> dict of extra series columns
     terms: list = field(default_factory=list)
     resolved: dict = field(default_factory=dict)

@@ -22,7 +22,7 @@ PAPER_P0 = 1.0e3  # [Pa], section 6
 
 def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, gravity: float,
                         depth: float, u_max: float) -> tuple[float, float]:
-    """(c0, P0) from the settings: an explicit c0, the paper's preset or the rule."""
+    """(c0, P0) from the settings: an explicit c0, the paper's preset (Eq. (7)) or the rule."""
     if c0 > 0.0:
         return c0, reference_pressure(c0, rho0, gamma)
     if setting == "paper":
@@ -35,12 +35,12 @@ def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, grav
     raise ValueError(f"sound_speed={setting!r} is unknown; allowed: rule, paper")
 
 
-def stability_limits(h: float, c0: float, v_max: float, gravity: float, nu: float = 0.0,
+def stability_limits(h: float, c0: float, v_max: float, body: float, nu: float = 0.0,
                      cfl: float = 0.25) -> dict:
-    """The time-step limits [s] (a limit that does not apply is inf)."""
+    """The time-step limits [s] (a limit that does not apply is inf); ``body`` = |b|."""
     return {
         "acoustic": cfl * h / (c0 + v_max),
-        "body_force": 0.25 * math.sqrt(h / gravity) if gravity > 0.0 else math.inf,
+        "body_force": 0.25 * math.sqrt(h / body) if body > 0.0 else math.inf,
         "viscous": 0.125 * h * h / nu if nu > 0.0 else math.inf,
     }
 

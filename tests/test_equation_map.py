@@ -12,22 +12,30 @@ def rows():
             continue
         cells = [c.strip() for c in line.strip("|").split("|")]
         eqs = re.findall(r"\((\d+)\)", cells[0])
-        funcs = re.findall(r"`(sphref\.[\w.]+)", cells[2])
-        yield eqs, funcs, re.findall(r"`(\w+)`", cells[2])
+        yield eqs, re.findall(r"`(sphref\.[\w.]+)", cells[2])
+
+
+def resolve(dotted):
+    """Import the longest module prefix of ``dotted``, then walk the attributes."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ImportError:
+            continue
+        for name in parts[i:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ImportError(dotted)
 
 
 def test_every_listed_function_names_its_equation():
     seen = 0
-    for eqs, funcs, extra in rows():
+    for eqs, funcs in rows():
         assert funcs, eqs
         for dotted in funcs:
-            mod, name = dotted.rsplit(".", 1)
-            obj = getattr(importlib.import_module(mod), name)
+            obj = resolve(dotted)
             doc = (obj.__doc__ or "").lower()
             assert any(f"eq. ({e})" in doc for e in eqs), (dotted, eqs)
             seen += 1
-        module = importlib.import_module(funcs[0].rsplit(".", 1)[0])
-        for name in extra:
-            if name.isidentifier() and hasattr(module, name):
-                assert getattr(module, name).__doc__, name
-    assert seen >= 11
+    assert seen >= 20

@@ -1,4 +1,5 @@
 """The verification cases, by name (each module declares one ``CASE``)."""
-from . import gradient_reproduction, hydrostatic_column, kernel_unity
+from . import channel_flow, gradient_reproduction, hydrostatic_column, kernel_unity
 
-CASES = {c.name: c for c in (kernel_unity.CASE, gradient_reproduction.CASE, hydrostatic_column.CASE)}
+CASES = {c.name: c for c in (kernel_unity.CASE, gradient_reproduction.CASE, hydrostatic_column.CASE,
+                             channel_flow.POISEUILLE, channel_flow.COUETTE)}
