@@ -50,7 +50,7 @@ def cmd_run(args) -> int:
     runner = Runner(scene, out)
     runner.start(force=args.force)
     print(f"sphref: {scene.name}, {scene.fluid.n} fluid particles, c0 = {scene.c0:.3g} m/s, "
-          f"dx = {scene.dx:.4g} m -> {out}")
+          f"dx = {scene.dx:.4g} m -> {out}", flush=True)
     res = runner.run(progress=not args.quiet)
     print(f"sphref: finished t = {res.t:.4g} s in {res.step} steps, {res.wall_s:.1f} s wall")
     if not args.no_plots:

@@ -74,3 +74,12 @@ def test_param_coercion():
     assert b.coerce("true") is True
     with pytest.raises(ValueError, match="flag"):
         b.coerce("maybe")
+
+
+def test_viscous_dam_break_from_the_cli(capsys, tmp_path):
+    out = tmp_path / "visc"
+    code, stdout, _ = run_cli(capsys, "run", "dam_break", "--set", "dx=0.0146", "--set",
+                              "viscosity=szmidt2014", "--set", "mu=1e-3", "--t-end", "0.01",
+                              "--out", str(out), "--quiet", "--no-plots")
+    assert code == 0
+    assert "viscosity szmidt2014 mu=0.001 Pa s" in (out / "scene.toml").read_text()
