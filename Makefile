@@ -12,9 +12,10 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
-RUN_DIR ?= runs/dam_break-$(shell date +%Y%m%d-%H%M%S)
-run: $(STAMP)            ## the main job: the dam-break scene into a new run directory
-	$(VENV)/bin/sphref run dam_break --out $(RUN_DIR)
+RUN_DIR  ?= runs/dam_break-$(shell date +%Y%m%d-%H%M%S)
+RUN_ARGS ?= --set dx=0.00584
+run: $(STAMP)            ## the main job: the dam break (a/25, 1 s) into a new run directory
+	$(VENV)/bin/sphref run dam_break $(RUN_ARGS) --out $(RUN_DIR)
 
 test: $(STAMP)           ## the test suite (what CI runs)
 	$(PY) -m pytest -q

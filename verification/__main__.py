@@ -49,7 +49,7 @@ def main(argv=None) -> int:
             write_case(res, args.out)
         verdicts = ", ".join(f"{m}: {v}" for m, v in res.verdicts.items())
         print(f"{name} [{args.tier}]  {verdicts}")
-        if FAIL in res.verdicts.values() and not args.compare_baseline:
+        if FAIL in res.verdicts.values() and not (args.compare_baseline or args.write_baseline):
             # accuracy verdicts fail `make verify`; the regression run judges regression only
             failed.append(f"{name}: verdict FAIL")
         if args.write_baseline:
