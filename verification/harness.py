@@ -186,7 +186,8 @@ def run_case(case: Case, tier: str = "full", progress: bool = True) -> Result:
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=len(jobs), desc=f"{case.name} [{tier}]", unit="run", leave=False)
+        bar = tqdm(total=len(jobs), desc=f"{case.name} [{tier}]", unit="run", leave=False,
+                   disable=None)  # shown on a terminal, not in CI logs
     for method, variant, res in jobs:
         t0 = time.perf_counter()
         metrics = case.measure(method, variant, res)
