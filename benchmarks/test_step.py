@@ -10,7 +10,6 @@ allocations go through NumPy's allocator and are traced too) divided by N.
 import math
 import tracemalloc
 
-import numpy as np
 import pytest
 
 from sphref.integrator import Solver
