@@ -194,18 +194,17 @@ class Solver:
         hood = hood or self.neighbourhood(fluid, t)
         nf, nb, g = fluid.n, hood.nb, hood.ghosts
         rho, p = self.sources(fluid, t, hood)
+        u, v = self.with_ghosts(g, fluid.u, fluid.v)  # velocities of fluid and ghosts
         if self.xsph_eps > 0.0:
-            u, v = self.with_ghosts(g, fluid.u, fluid.v)
             Gu, Gv = corrected_velocity(nf, hood.x, hood.y, hood.m, rho, u, v, nb.start,
                                         nb.index, self.k, self.box, self.xsph_eps)
+            Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
         else:
-            Gu, Gv = fluid.u, fluid.v
-        Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
+            Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
         if self.viscosity == NONE:
             M, Fx, Fy = fluid_rates(nf, hood.x, hood.y, hood.m, p / (rho * rho), Gu_all, Gv_all,
                                     nb.start, nb.index, self.k, self.box, self.bx, self.by)
         else:
-            u, v = self.with_ghosts(g, fluid.u, fluid.v)
             M, Fx, Fy = fluid_rates_viscous(nf, hood.x, hood.y, hood.m, rho, p / (rho * rho),
                                             u, v, Gu_all, Gv_all, nb.start, nb.index, self.k,
                                             self.box, self.bx, self.by, self.viscosity, self.mu,

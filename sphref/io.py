@@ -82,7 +82,3 @@ def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
 def write_status(run_dir: Path, **status) -> None:
     (Path(run_dir) / STATUS_FILE).write_text(json.dumps(status, indent=1, default=str))
 
-
-def read_status(run_dir: Path) -> dict:
-    path = Path(run_dir) / STATUS_FILE
-    return json.loads(path.read_text()) if path.exists() else {}

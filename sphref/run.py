@@ -116,7 +116,8 @@ class Runner:
                "total_mass": math.fsum(fluid.m),  # exactly rounded: independent of particle order
                "max_speed": float(np.sqrt(speed2.max())),
                "rho_min": float(fluid.rho.min()), "rho_max": float(fluid.rho.max()),
-               "wall_reflections": self.solver.reflections}
+               "wall_reflections": self.solver.reflections,
+               "list_rebuilds": self.solver.rebuilds}
         if self.scene.diagnostics:
             row.update(self.scene.diagnostics(fluid, t))
         return row
@@ -133,6 +134,7 @@ class Runner:
         clock = clock or {"t": 0.0, "step": 0, "next_output": 0.0, "next_series": 0.0,
                           "snapshot": 0, "reflections": 0}
         self.solver.reflections = int(clock.get("reflections", 0))
+        self.solver.rebuilds = int(clock.get("rebuilds", 0))
         t, step = float(clock["t"]), int(clock["step"])
         next_out, next_ser = float(clock["next_output"]), float(clock["next_series"])
         snap = int(clock["snapshot"])
@@ -163,7 +165,8 @@ class Runner:
                     next_out += self.output_dt if due else 0.0
                     clock = {"t": t, "step": step, "next_output": next_out,
                              "next_series": next_ser, "snapshot": snap + 1,
-                             "reflections": self.solver.reflections}
+                             "reflections": self.solver.reflections,
+                             "rebuilds": self.solver.rebuilds}
                     self.write_outputs(fluid, t, step, snap, clock, rows)
                     rows = []
                     snap += 1
@@ -196,7 +199,8 @@ class Runner:
             io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
         series = self.read_series() if self.run_dir is not None else pd.DataFrame(kept)
         clock = {"t": t, "step": step, "next_output": next_out, "next_series": next_ser,
-                 "snapshot": snap, "reflections": self.solver.reflections}
+                 "snapshot": snap, "reflections": self.solver.reflections,
+                             "rebuilds": self.solver.rebuilds}
         return RunResult(fluid, t, step, series, wall, dt, clock)
 
     # -- run directory -----------------------------------------------------------------------
@@ -237,7 +241,8 @@ class Runner:
         io.write_snapshot(self.run_dir, -1, t, step, fluid, self.pressure(fluid), name="last_good")
         io.write_checkpoint(self.run_dir / "last_good.npz", fluid,
                             {"t": t, "step": step, "next_output": t, "next_series": t,
-                             "snapshot": -1, "reflections": self.solver.reflections})
+                             "snapshot": -1, "reflections": self.solver.reflections,
+                             "rebuilds": self.solver.rebuilds})
         io.write_status(self.run_dir, state="unstable", message=str(err), step=err.step, t=err.t,
                         particles=err.particles[:100].tolist(), last_good_t=t, last_good_step=step)
 
