@@ -9,6 +9,7 @@ import time
 import pytest
 
 import sphref.integrator as integ
+from sphref.boundaries import BOUNDARIES
 from sphref.integrator import Solver
 from sphref.run import Runner
 from sphref.scene import build_scene
@@ -28,14 +29,14 @@ def test_cylinder_boundary_per_stage(benchmark, method):
     for _ in range(5):
         sol.rates(fluid, 0.0, hood)
     stage = (time.perf_counter() - t0) / 5
-    sol.cylinder_state(hood, rho, p, u, v, 0.0)
+    sol.boundary.state(hood, rho, p, u, v, 0.0)
     t0 = time.perf_counter()
     for _ in range(5):
-        sol.cylinder_state(hood, rho, p, u, v, 0.0)
+        sol.boundary.state(hood, rho, p, u, v, 0.0)
     cyl = (time.perf_counter() - t0) / 5
     benchmark.extra_info.update(particles=fluid.n, phase=f"cylinder {method}: one stage's boundary work",
                                 cylinder_over_stage=cyl / stage, stage_s=stage)
-    benchmark(sol.cylinder_state, hood, rho, p, u, v, 0.0)
+    benchmark(sol.boundary.state, hood, rho, p, u, v, 0.0)
 
 
 PHASES = {
@@ -43,7 +44,7 @@ PHASES = {
     "xsph": [(integ, "corrected_velocity")],
     "continuity_momentum": [(integ, "fluid_rates"), (integ, "fluid_rates_viscous")],
     "walls": [(Solver, "sources"), (Solver, "with_ghosts")],
-    "cylinder": [(Solver, "cylinder_state")],
+    "cylinder": [(cls, "state") for cls in BOUNDARIES.values()],
     "output": [(Runner, "series_row")],
 }
 

@@ -1,5 +1,8 @@
-"""The rigid circular cylinder: the paper's boundary condition (eq. 31), two alternatives, and
-the pressure and force on the cylinder.
+"""The rigid circular cylinder: geometry, the sums of the paper's boundary condition (eq. 31) and
+of its alternatives, and the pressure and force on the cylinder.
+
+What each method does at a stage is a class in :mod:`sphref.boundaries`; this module holds the
+geometry (:class:`Cylinder`) and the numba sums the classes call.
 
 Methods (setting ``cylinder``):
 
@@ -51,7 +54,6 @@ from .neighbours import separation
 from .momentum import pressure_term
 from .viscosity import viscous_term
 
-METHODS = ("none", "eq31", "adami2012", "monaghan_kajtar2009")
 PRESSURES = ("surface", "adami")
 SAMPLINGS = ("mls", "shepard")
 MK_SPACING_RATIO = 2.0   # beta = fluid spacing / boundary-particle spacing (Monaghan & Kajtar: 2)
@@ -84,9 +86,9 @@ class Cylinder:
     j0: np.ndarray      # angular interpolation: value_k = w0 c[j0] + (1 - w0) c[j1]
     j1: np.ndarray
     w0: np.ndarray
+    has_virtual: bool = True  # the method's particles take part in the SPH sums as neighbours
     lu: tuple | None = None   # LU factors of the eq. (31) matrix
     viscous: bool = False     # the factors are of the two-component system
-    corrected: bool = True    # eq31: solve also for the corrected velocities G of eq. (50)
 
     @property
     def ns(self) -> int:
@@ -95,11 +97,6 @@ class Cylinder:
     @property
     def nk(self) -> int:
         return self.xk.size
-
-    @property
-    def has_virtual(self) -> bool:
-        """Whether the method's particles take part in the SPH sums as neighbours."""
-        return self.method in ("eq31", "adami2012")
 
     def interpolate(self, c: np.ndarray) -> np.ndarray:
         """Values at the virtual particles, interpolated in theta from the boundary points."""
@@ -116,11 +113,12 @@ class Cylinder:
 
 def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float, kernel,
                   layers: int = 0, pressure: str = "surface", sampling: str = "mls",
-                  mk_strength: float = 0.01, viscous: bool = False) -> Cylinder:
-    """Boundary points, virtual (or boundary) particles and, for eq31, the factorised matrix
-    (normal components only for an inviscid fluid; both components for a viscous one)."""
-    if method not in METHODS[1:]:
-        raise ValueError(f"setting cylinder={method!r} is unknown; allowed: {', '.join(METHODS)}")
+                  mk_strength: float = 0.01, viscous: bool = False, layout: str = "rings",
+                  matrix: bool = False) -> Cylinder:
+    """Boundary points, virtual (``layout="rings"``) or boundary (``"surface"``) particles and,
+    with ``matrix``, the factorised eq. (31) matrix (normal components only for an inviscid
+    fluid; both components for a viscous one).  The method's class
+    (:data:`sphref.boundaries.BOUNDARIES`) chooses the layout and the matrix."""
     a = 0.5 * diameter
     if a < 2.0 * dx:
         raise ValueError(f"setting cylinder_d={diameter:g} m is too small: it must be at least "
@@ -128,7 +126,7 @@ def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float,
     ns = max(8, int(round(2.0 * math.pi * a / dx)))
     theta = 2.0 * math.pi * np.arange(ns) / ns
     nx, ny = np.cos(theta), np.sin(theta)
-    if method == "monaghan_kajtar2009":
+    if layout == "surface":
         nb = int(round(MK_SPACING_RATIO * 2.0 * math.pi * a / dx))
         tk = 2.0 * math.pi * np.arange(nb) / nb
         radii = np.full(nb, a)
@@ -148,8 +146,9 @@ def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float,
     w0 = 1.0 - (s - np.floor(s))
     cyl = Cylinder(method, float(xc), float(yc), a, float(dx), pressure, sampling,
                    float(mk_strength), theta, xc + a * nx, yc + a * ny, nx, ny,
-                   xc + radii * nxk, yc + radii * nyk, nxk, nyk, dx * dx, j0, j1, w0)
-    if method == "eq31":
+                   xc + radii * nxk, yc + radii * nyk, nxk, nyk, dx * dx, j0, j1, w0,
+                   has_virtual=layout == "rings")
+    if matrix:
         A = eq31_matrix_viscous(cyl, kernel) if viscous else eq31_matrix(cyl, kernel)
         cyl.lu = scipy.linalg.lu_factor(A)
         cyl.viscous = viscous

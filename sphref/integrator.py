@@ -17,12 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from numba import njit, prange
 
 from . import cylinder as cyl_mod
+from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
-from .eos import tait_density, tait_pressure
+from .eos import tait_pressure
 from .kernels import grad_w
 from .momentum import pressure_term
 from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
@@ -130,19 +130,6 @@ class Neighbourhood:
     at_virtual: Neighbours | None = None
 
 
-@dataclass
-class CylinderState:
-    """The state of the cylinder's virtual particles at one stage, and the surface samples."""
-
-    rho: np.ndarray
-    p: np.ndarray
-    u: np.ndarray    # velocity in the continuity and XSPH sums
-    v: np.ndarray
-    u_visc: np.ndarray  # velocity in the shear term (Adami: -v~; eq31: the same as u)
-    v_visc: np.ndarray
-    p_surface: np.ndarray  # fluid pressure sampled at the boundary points
-
-
 class Solver:
     """Assembles the work of one scene and advances its fluid."""
 
@@ -175,10 +162,9 @@ class Solver:
         self.hood = None      # the neighbourhood kept from step to step (Verlet list)
         self.body_ramp = scene.body_ramp   # b(t) = body_force * ramp(t), or constant
         self.cyl = scene.cylinder          # None: no cylinder work at all
+        self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
         self.reflect_cylinder = s["wall_crossing"] == "reflect"
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
-        if self.cyl is not None:
-            self.mk_K = self.cyl.mk_strength * self.c0 ** 2
 
     def body_at(self, t: float):
         if self.body_ramp is None:
@@ -262,56 +248,6 @@ class Solver:
         gu, gv = g.map_vector(fu, fv)
         return np.concatenate([fu, gu]), np.concatenate([fv, gv])
 
-    # -- the cylinder ------------------------------------------------------------------------
-    def cylinder_state(self, hood: Neighbourhood, rho, p, u, v, t: float) -> CylinderState:
-        """Surface samples, and the virtual particles' velocity (eq. 31 or Adami) and pressure.
-
-        ``rho, p, u, v`` are those of the sources b < n_src (fluid and ghosts).
-        """
-        c, ns, k, box = self.cyl, hood.n_src, self.k, self.box
-        V = hood.m[:ns] / rho
-        mls = c.sampling == "mls"
-        s = hood.at_surface
-        p_s = cyl_mod.sample(c.xs, c.ys, hood.x, hood.y, V, p, s.start, s.index, ns, k, box, mls)
-        if not c.has_virtual:
-            z = np.zeros(0)
-            return CylinderState(z, z, z, z, z, z, p_s)
-        bx, by = self.body_at(t)
-        r = hood.at_virtual
-        if c.pressure == "adami" or c.method == "adami2012":
-            p_k, ut, vt = cyl_mod.adami_extrapolation(c.xk, c.yk, hood.x, hood.y, rho, p, u, v,
-                                                      r.start, r.index, ns, k, box, bx, by)
-        else:
-            # p_k = p_s(theta_k) + rho0 b . (r_k - r_s(theta_k))
-            xs, ys = c.surface_point()
-            p_k = c.interpolate(p_s) + self.rho0 * (bx * (c.xk - xs) + by * (c.yk - ys))
-        rho_k = tait_density(p_k, self.rho0, self.P0, self.gamma)
-        if c.method == "adami2012":
-            zero = np.zeros(c.nk)
-            if self.viscosity == NONE:
-                return CylinderState(rho_k, p_k, zero, zero, zero, zero, p_s)
-            if c.pressure != "adami":
-                _, ut, vt = cyl_mod.adami_extrapolation(c.xk, c.yk, hood.x, hood.y, rho, p, u, v,
-                                                        r.start, r.index, ns, k, box, bx, by)
-            return CylinderState(rho_k, p_k, zero, zero, -ut, -vt, p_s)
-        uk, vk = self.eq31_velocities(hood, V, u, v)
-        return CylinderState(rho_k, p_k, uk, vk, uk, vk, p_s)
-
-    def eq31_velocities(self, hood: Neighbourhood, V, u, v):
-        """Eq. (31): the virtual velocities that cancel the fluid's (u, v) at the boundary points.
-
-        A c = -(fluid part) for the normal components (and, viscous, the tangential ones).
-        """
-        c, s = self.cyl, hood.at_surface
-        sn, st = cyl_mod.fluid_normal_sums(c.xs, c.ys, c.nx, c.ny, hood.x, hood.y, V, u, v,
-                                           s.start, s.index, hood.n_src, self.k, self.box)
-        if c.viscous:
-            sol = scipy.linalg.lu_solve(c.lu, -np.concatenate([sn, st]))
-            vn, vt = c.interpolate(sol[:c.ns]), c.interpolate(sol[c.ns:])
-            return vn * c.nxk - vt * c.nyk, vn * c.nyk + vt * c.nxk
-        vn = c.interpolate(scipy.linalg.lu_solve(c.lu, -sn))
-        return vn * c.nxk, vn * c.nyk
-
     def all_sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
         """Mass, density, pressure and velocities of every source: fluid, ghosts, virtual.
 
@@ -322,7 +258,7 @@ class Solver:
         u, v = self.with_ghosts(hood.ghosts, fluid.u, fluid.v)  # fluid and ghosts
         if self.cyl is None:
             return hood.m, rho, p, u, v, u, v, None
-        cs = self.cylinder_state(hood, rho, p, u, v, t)
+        cs = self.boundary.state(hood, rho, p, u, v, t)
         if not self.cyl.has_virtual:
             return hood.m, rho, p, u, v, u, v, cs
         cat = np.concatenate
@@ -340,13 +276,8 @@ class Solver:
                                         nb.index, self.k, self.box, self.xsph_eps)
             Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
             if cs is not None and self.cyl.has_virtual:
-                if self.cyl.method == "eq31" and self.cyl.corrected:
-                    # eq. (31) for the corrected velocities that enter eq. (50), as the mirrors
-                    # carry the mirrored G
-                    Gk, Hk = self.eq31_velocities(hood, m[:hood.n_src] / rho[:hood.n_src],
-                                                  Gu_all, Gv_all)
-                else:
-                    Gk, Hk = cs.u, cs.v
+                n_src = hood.n_src
+                Gk, Hk = self.boundary.corrected(hood, m[:n_src] / rho[:n_src], Gu_all, Gv_all, cs)
                 Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
         else:
             Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
@@ -359,38 +290,17 @@ class Solver:
                                             u_visc, v_visc, Gu_all, Gv_all, nb.start, nb.index,
                                             self.k, self.box, bx, by, self.viscosity, self.mu,
                                             self.c0, self.alpha, self.beta)
-        if self.cyl is not None and self.cyl.method == "monaghan_kajtar2009":
-            r = hood.at_virtual
-            fx, fy = cyl_mod.repulsive_force_mk2009(nf, hood.x, hood.y, self.cyl.xk, self.cyl.yk,
-                                                    r.start, r.index, self.mk_K,
-                                                    cyl_mod.MK_SPACING_RATIO, self.k.h, self.box)
-            Fx += fx
-            Fy += fy
+        extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
+        if extra is not None:
+            Fx += extra[0]
+            Fy += extra[1]
         return Rates(M, Fx, Fy, Gu, Gv)
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
-        c = self.cyl
         hood = self.neighbourhood(fluid, t)
         _, rho, p, u, v, _, _, cs = self.all_sources(fluid, t, hood)
-        F = cyl_mod.pressure_resultant(c, cs.p_surface)
-        r = hood.at_virtual
-        if c.has_virtual:
-            Fp, Fv = cyl_mod.pair_force_on_virtual(
-                c.xk, c.yk, cs.rho * c.V, cs.rho, cs.p, cs.u_visc, cs.v_visc, hood.x, hood.y,
-                hood.m, rho, p, u, v, r.start, r.index, hood.n_src, self.k, self.box,
-                self.viscosity, self.mu, self.c0, self.alpha, self.beta)
-            pairs = Fp + Fv
-            F = F + Fv
-        else:
-            fx, fy = cyl_mod.repulsive_force_mk2009(fluid.n, hood.x, hood.y, c.xk, c.yk, r.start,
-                                                    r.index, self.mk_K, cyl_mod.MK_SPACING_RATIO,
-                                                    self.k.h, self.box)
-            pairs = -np.array([np.sum(fluid.m * fx), np.sum(fluid.m * fy)])
-        gap = c.signed_distance(fluid.x, fluid.y)
-        return {"theta": c.theta, "p": cs.p_surface, "fx": F[0], "fy": F[1],
-                "fx_pairs": pairs[0], "fy_pairs": pairs[1],
-                "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
+        return self.boundary.report(hood, fluid, rho, p, u, v, cs)
 
     # -- the step ---------------------------------------------------------------------------
     def wrap(self, fluid: Fluid, t: float) -> None:

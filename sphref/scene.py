@@ -13,6 +13,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .boundaries import METHODS as CYLINDER_METHODS
 from .kernels import KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
@@ -124,7 +125,7 @@ SOLVER_DEFAULTS = {p.name: p.default for p in SOLVER_PARAMS}
 CYLINDER_PARAMS = (
     Param("cylinder", "none", "-",
           "rigid cylinder boundary: none, eq31 (the paper), adami2012, monaghan_kajtar2009",
-          choices=("none", "eq31", "adami2012", "monaghan_kajtar2009")),
+          choices=CYLINDER_METHODS),
     Param("cylinder_x", 0.0, "m", "x of the cylinder's centre", -1e4, 1e4),
     Param("cylinder_y", 0.0, "m", "y of the cylinder's centre", -1e4, 1e4),
     Param("cylinder_d", 0.0, "m", "cylinder diameter D (at least 4 dx when cylinder is not none)",

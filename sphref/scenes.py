@@ -9,7 +9,7 @@ from .kernels import make_kernel
 from .lattice import square_lattice
 from .momentum import body_force
 from .particles import Fluid
-from .scene import CYLINDER_PARAMS, Param, Scene, lattice_mass, scene
+from .scene import CYLINDER_METHODS, CYLINDER_PARAMS, Param, Scene, lattice_mass, scene
 from .timestep import resolve_sound_speed
 from .walls import SLIPS, Wall
 
@@ -80,7 +80,7 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None)
     method = s.get("cylinder", "none")
     if method == "none":
         return fluid, None
-    from .cylinder import make_cylinder
+    from .boundaries import make_cylinder
     d = s["cylinder_d"]
     if d <= 0.0:
         raise ValueError(f"setting cylinder_d={d:g} must be > 0 when cylinder={method}")
@@ -387,7 +387,7 @@ class StreamRamp:
 
 @scene(
     Param("cylinder", "eq31", "-", "cylinder boundary: eq31 (the paper), adami2012, "
-          "monaghan_kajtar2009", choices=("eq31", "adami2012", "monaghan_kajtar2009")),
+          "monaghan_kajtar2009", choices=CYLINDER_METHODS[1:]),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d")],
     Param("cylinder_d", 0.1, "m", "cylinder diameter D", 1e-4, 100.0),
@@ -489,7 +489,7 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
     Param("piston_slip", "free", "-", "generator plate free-slip or no-slip", choices=SLIPS),
     Param("wall_slip", "free", "-", "bottom and far wall free-slip or no-slip", choices=SLIPS),
     Param("cylinder", "eq31", "-", "cylinder boundary (none: the same flume without it)",
-          choices=("none", "eq31", "adami2012", "monaghan_kajtar2009")),
+          choices=CYLINDER_METHODS),
     Param("cylinder_pressure", "adami", "-",
           "pressure of the eq31 virtual particles: adami (default here: with surface, particles "
           "reached the cylinder under gravity at D/dx = 8) or surface",

@@ -8,6 +8,7 @@ import pytest
 from oracle import gaussian_normalised_w, same_bits_with_threads
 
 from sphref import cylinder as C
+from sphref.boundaries import make_cylinder
 from sphref.eos import reference_pressure
 from sphref.integrator import Solver
 from sphref.kernels import make_kernel
@@ -37,7 +38,7 @@ def open_scene(method="eq31", viscosity="none", seed=0, **cyl):
     fluid = Fluid.new(x, y, rho, 1000.0 * DX * DX, rng.standard_normal(x.size) * 0.1,
                       rng.standard_normal(x.size) * 0.1)
     k = kernel()
-    c = C.make_cylinder(method, 0.0, 0.0, D, DX, k, viscous=viscosity != "none", **cyl)
+    c = make_cylinder(method, 0.0, 0.0, D, DX, k, viscous=viscosity != "none", **cyl)
     s = {**SOLVER_DEFAULTS, "gravity": 0.0, "dx": DX, "viscosity": viscosity, "xsph_eps": 0.5}
     c0 = 10.0
     sc = Scene("open", s, fluid, k, [], c0=c0, P0=reference_pressure(c0, 1000.0, 7.0),

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from sphref import cylinder as cyl_mod
-from sphref.cylinder import make_cylinder
+from sphref.boundaries import make_cylinder
 from sphref.eos import reference_pressure
 from sphref.integrator import Solver
 from sphref.kernels import kernel_w

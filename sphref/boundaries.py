@@ -1,0 +1,208 @@
+"""The cylinder's boundary methods as objects: one class per method, one small interface.
+
+The solver holds no method names: at every stage it asks the scene's boundary for
+
+* :meth:`CylinderBoundary.state` -- the state of its virtual particles (density, pressure, the
+  velocity that enters the continuity and XSPH sums and the one that enters the shear term)
+  and the fluid pressure sampled at the boundary points;
+* :meth:`CylinderBoundary.corrected` -- the virtual particles' corrected velocity G of eq. (50);
+* :meth:`CylinderBoundary.extra_acceleration` -- a force outside the SPH sums (or ``None``);
+
+and, for the series, :meth:`CylinderBoundary.report` (p(theta), the resultant and its
+pair-force cross-check).  Geometry and the numba sums live in :mod:`sphref.cylinder`.
+
+Adding a method: a subclass here and one line in :data:`BOUNDARIES` (``docs/extending.md``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from . import cylinder as C
+from .eos import tait_density
+from .viscosity import NONE
+
+
+@dataclass
+class CylinderState:
+    """The state of the cylinder's virtual particles at one stage, and the surface samples."""
+
+    rho: np.ndarray
+    p: np.ndarray
+    u: np.ndarray    # velocity in the continuity and XSPH sums
+    v: np.ndarray
+    u_visc: np.ndarray  # velocity in the shear term (Adami: -v~; eq31: the same as u)
+    v_visc: np.ndarray
+    p_surface: np.ndarray  # fluid pressure sampled at the boundary points
+
+
+class CylinderBoundary:
+    """A boundary method of the cylinder; subclasses fill in what differs.
+
+    ``solver`` gives the physics (kernel, box, rho0, P0, gamma, body force, viscous form).
+    """
+
+    name = ""
+    layout = "rings"       # rings: virtual particles inside; surface: particles on r = a
+    needs_matrix = False   # the eq. (31) matrix is factorised when the cylinder is made
+
+    def __init__(self, cyl: C.Cylinder, solver):
+        self.cyl, self.sol = cyl, solver
+
+    # -- what every method shares ---------------------------------------------------------
+    def volumes(self, hood, rho):
+        return hood.m[:hood.n_src] / rho
+
+    def surface_pressure(self, hood, V, p):
+        """The fluid pressure at the boundary points (MLS or Shepard, ``cylinder_sampling``)."""
+        c, s = self.cyl, hood.at_surface
+        return C.sample(c.xs, c.ys, hood.x, hood.y, V, p, s.start, s.index, hood.n_src,
+                        self.sol.k, self.sol.box, c.sampling == "mls")
+
+    def adami(self, hood, rho, p, u, v, t):
+        """Adami et al. (2012) eqs. (22), (27) at the virtual particles: p_k, v~_k."""
+        c, r = self.cyl, hood.at_virtual
+        bx, by = self.sol.body_at(t)
+        return C.adami_extrapolation(c.xk, c.yk, hood.x, hood.y, rho, p, u, v, r.start, r.index,
+                                     hood.n_src, self.sol.k, self.sol.box, bx, by)
+
+    def carried_pressure(self, p_s, t):
+        """p_k = p_s(theta_k) + rho0 b . (r_k - r_s(theta_k)): the surface sample carried along b."""
+        c = self.cyl
+        bx, by = self.sol.body_at(t)
+        xs, ys = c.surface_point()
+        return c.interpolate(p_s) + self.sol.rho0 * (bx * (c.xk - xs) + by * (c.yk - ys))
+
+    def density(self, p_k):
+        s = self.sol
+        return tait_density(p_k, s.rho0, s.P0, s.gamma)
+
+    # -- the interface ----------------------------------------------------------------------
+    def state(self, hood, rho, p, u, v, t) -> CylinderState:
+        raise NotImplementedError
+
+    def corrected(self, hood, V, Gu, Gv, cs: CylinderState):
+        """The virtual particles' velocity in eq. (50) when XSPH is on (default: cs.u, cs.v)."""
+        return cs.u, cs.v
+
+    def extra_acceleration(self, hood, nf: int):
+        """An acceleration of the fluid outside the SPH sums, (fx, fy), or None."""
+        return None
+
+    def pair_force(self, hood, rho, p, u, v, cs: CylinderState):
+        """The force the fluid exerts on the virtual particles: (pressure part, viscous part)."""
+        c, s, r = self.cyl, self.sol, hood.at_virtual
+        return C.pair_force_on_virtual(
+            c.xk, c.yk, cs.rho * c.V, cs.rho, cs.p, cs.u_visc, cs.v_visc, hood.x, hood.y,
+            hood.m, rho, p, u, v, r.start, r.index, hood.n_src, s.k, s.box, s.viscosity, s.mu,
+            s.c0, s.alpha, s.beta)
+
+    def report(self, hood, fluid, rho, p, u, v, cs: CylinderState) -> dict:
+        """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
+        c = self.cyl
+        F = C.pressure_resultant(c, cs.p_surface)
+        Fp, Fv = self.pair_force(hood, rho, p, u, v, cs)
+        gap = c.signed_distance(fluid.x, fluid.y)
+        return {"theta": c.theta, "p": cs.p_surface, "fx": F[0] + Fv[0], "fy": F[1] + Fv[1],
+                "fx_pairs": Fp[0] + Fv[0], "fy_pairs": Fp[1] + Fv[1],
+                "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
+
+
+class Eq31(CylinderBoundary):
+    """Eq. (31) of Szmidt & Hedzielski (2014): virtual normal velocities that cancel the fluid's
+    interpolated normal velocity at the boundary points (and, viscous, the tangential too)."""
+
+    name = "eq31"
+    needs_matrix = True
+
+    def state(self, hood, rho, p, u, v, t):
+        V = self.volumes(hood, rho)
+        p_s = self.surface_pressure(hood, V, p)
+        if self.cyl.pressure == "adami":
+            p_k, _, _ = self.adami(hood, rho, p, u, v, t)
+        else:
+            p_k = self.carried_pressure(p_s, t)
+        uk, vk = self.velocities(hood, V, u, v)
+        return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)
+
+    def velocities(self, hood, V, u, v):
+        """Eq. (31): the virtual velocities that cancel the fluid's (u, v) at the boundary points.
+
+        A c = -(fluid part) for the normal components (and, viscous, the tangential ones).
+        """
+        c, s = self.cyl, hood.at_surface
+        sn, st = C.fluid_normal_sums(c.xs, c.ys, c.nx, c.ny, hood.x, hood.y, V, u, v,
+                                     s.start, s.index, hood.n_src, self.sol.k, self.sol.box)
+        if c.viscous:
+            sol = scipy.linalg.lu_solve(c.lu, -np.concatenate([sn, st]))
+            vn, vt = c.interpolate(sol[:c.ns]), c.interpolate(sol[c.ns:])
+            return vn * c.nxk - vt * c.nyk, vn * c.nyk + vt * c.nxk
+        vn = c.interpolate(scipy.linalg.lu_solve(c.lu, -sn))
+        return vn * c.nxk, vn * c.nyk
+
+    def corrected(self, hood, V, Gu, Gv, cs):
+        """Eq. (31) for the corrected velocities that enter eq. (50), as the mirrors carry G."""
+        return self.velocities(hood, V, Gu, Gv)
+
+
+class Adami2012(CylinderBoundary):
+    """Adami, Hu & Adams (2012): fixed dummy particles with extrapolated pressure (eq. 27), at
+    rest in the continuity equation and, viscous, -v~ (eqs. 22-23) in the shear term."""
+
+    name = "adami2012"
+
+    def state(self, hood, rho, p, u, v, t):
+        V = self.volumes(hood, rho)
+        p_s = self.surface_pressure(hood, V, p)
+        p_k, ut, vt = self.adami(hood, rho, p, u, v, t)
+        zero = np.zeros(self.cyl.nk)
+        if self.sol.viscosity == NONE:
+            return CylinderState(self.density(p_k), p_k, zero, zero, zero, zero, p_s)
+        return CylinderState(self.density(p_k), p_k, zero, zero, -ut, -vt, p_s)
+
+
+class MonaghanKajtar2009(CylinderBoundary):
+    """Monaghan & Kajtar (2009): boundary particles on the surface exerting a repulsive force
+    (eq. 3.1); they take no part in the SPH sums."""
+
+    name = "monaghan_kajtar2009"
+    layout = "surface"
+
+    def state(self, hood, rho, p, u, v, t):
+        z = np.zeros(0)
+        return CylinderState(z, z, z, z, z, z, self.surface_pressure(hood, self.volumes(hood, rho), p))
+
+    def extra_acceleration(self, hood, nf):
+        c, s, r = self.cyl, self.sol, hood.at_virtual
+        return C.repulsive_force_mk2009(nf, hood.x, hood.y, c.xk, c.yk, r.start, r.index,
+                                        c.mk_strength * s.c0 ** 2, C.MK_SPACING_RATIO, s.k.h, s.box)
+
+    def report(self, hood, fluid, rho, p, u, v, cs):
+        c = self.cyl
+        F = C.pressure_resultant(c, cs.p_surface)
+        fx, fy = self.extra_acceleration(hood, fluid.n)
+        gap = c.signed_distance(fluid.x, fluid.y)
+        return {"theta": c.theta, "p": cs.p_surface, "fx": F[0], "fy": F[1],
+                "fx_pairs": -np.sum(fluid.m * fx), "fy_pairs": -np.sum(fluid.m * fy),
+                "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
+
+
+BOUNDARIES = {b.name: b for b in (Eq31, Adami2012, MonaghanKajtar2009)}
+METHODS = ("none", *BOUNDARIES)
+
+
+def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float, kernel,
+                  layers: int = 0, pressure: str = "surface", sampling: str = "mls",
+                  mk_strength: float = 0.01, viscous: bool = False) -> C.Cylinder:
+    """The geometry of a cylinder for ``method`` (:func:`sphref.cylinder.make_cylinder`)."""
+    if method not in BOUNDARIES:
+        raise ValueError(f"setting cylinder={method!r} is unknown; allowed: {', '.join(METHODS)}")
+    b = BOUNDARIES[method]
+    return C.make_cylinder(method, xc, yc, diameter, dx, kernel, layers, pressure, sampling,
+                           mk_strength, viscous, layout=b.layout, matrix=b.needs_matrix)
+
+
+def make_boundary(cyl: C.Cylinder, solver) -> CylinderBoundary:
+    return BOUNDARIES[cyl.method](cyl, solver)
