@@ -51,6 +51,16 @@ class CylinderBoundary:
     def __init__(self, cyl: C.Cylinder, solver):
         self.cyl, self.sol = cyl, solver
 
+    @property
+    def needs_mirror(self) -> bool:
+        """Whether the fluid is sampled at the virtual particles' mirror points (hood.at_mirror)."""
+        return self.cyl.pressure == "balance"
+
+    @classmethod
+    def describe(cls, s: dict) -> str:
+        """The method's settings in words, for scene.toml's active terms."""
+        return f"pressure {s['cylinder_pressure']}"
+
     # -- what every method shares ---------------------------------------------------------
     def volumes(self, hood, rho):
         return hood.m[:hood.n_src] / rho
@@ -74,6 +84,38 @@ class CylinderBoundary:
         bx, by = self.sol.body_at(t)
         xs, ys = c.surface_point()
         return c.interpolate(p_s) + self.sol.rho0 * (bx * (c.xk - xs) + by * (c.yk - ys))
+
+    def mirror_sample(self, hood, V, *fields):
+        """The MLS fit of each source field at the mirror points r_m = x_c + (2a - r_k) e_r."""
+        c, s = self.cyl, hood.at_mirror
+        xm, ym = c.mirror_points()
+        return C.sample_fields(xm, ym, hood.x, hood.y, V, np.stack(fields), s.start, s.index,
+                               hood.n_src, self.sol.k, self.sol.box)
+
+    def balance_pressure(self, p_m, u_m, v_m, t):
+        """p_k = p(r_m) - 2 d_k rho0 (b . n + u_t^2 / a): the normal momentum balance.
+
+        On a fixed curved wall the normal component of Euler's equation is
+        dp/dn = rho (b . n + u_t^2 / a) (the centripetal term: the fluid follows the surface),
+        integrated over the distance 2 d_k from the virtual particle to its mirror point, with
+        u_t the tangential velocity sampled there (Marrone et al. 2011 with the convective
+        term of a curved wall; docs/choices.md).
+        """
+        c = self.cyl
+        bx, by = self.sol.body_at(t)
+        u_t = -u_m * c.nyk + v_m * c.nxk
+        dpdn = self.sol.rho0 * (bx * c.nxk + by * c.nyk + u_t * u_t / c.a)
+        return p_m - 2.0 * c.depth * dpdn
+
+    def virtual_pressure(self, hood, rho, p, u, v, p_s, t, V):
+        """The virtual particles' pressure by ``cylinder_pressure``: surface, adami or balance."""
+        choice = self.cyl.pressure
+        if choice == "adami":
+            return self.adami(hood, rho, p, u, v, t)[0]
+        if choice == "balance":
+            p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
+            return self.balance_pressure(p_m, u_m, v_m, t)
+        return self.carried_pressure(p_s, t)
 
     def density(self, p_k):
         s = self.sol
@@ -120,10 +162,7 @@ class Eq31(CylinderBoundary):
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
         p_s = self.surface_pressure(hood, V, p)
-        if self.cyl.pressure == "adami":
-            p_k, _, _ = self.adami(hood, rho, p, u, v, t)
-        else:
-            p_k = self.carried_pressure(p_s, t)
+        p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V)
         uk, vk = self.velocities(hood, V, u, v)
         return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)
 
@@ -153,6 +192,10 @@ class Adami2012(CylinderBoundary):
 
     name = "adami2012"
 
+    @classmethod
+    def describe(cls, s):
+        return "Adami extrapolation"
+
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
         p_s = self.surface_pressure(hood, V, p)
@@ -169,6 +212,10 @@ class MonaghanKajtar2009(CylinderBoundary):
 
     name = "monaghan_kajtar2009"
     layout = "surface"
+
+    @classmethod
+    def describe(cls, s):
+        return f"K = {s['cylinder_mk_strength']:g} c0^2"
 
     def state(self, hood, rho, p, u, v, t):
         z = np.zeros(0)
@@ -189,7 +236,53 @@ class MonaghanKajtar2009(CylinderBoundary):
                 "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
 
 
-BOUNDARIES = {b.name: b for b in (Eq31, Adami2012, MonaghanKajtar2009)}
+class Marrone2011(CylinderBoundary):
+    """Fixed ghost particles (Marrone et al. 2011): each virtual particle carries the fluid's
+    state at its mirror point r_m = x_c + (2a - r_k) e_r, the local form of the paper's Fig. 1
+    mirror on a curved wall; no global solve.
+
+    Velocity: the MLS fit at r_m with its normal component reversed (free slip) in the
+    continuity and XSPH sums; in a viscous scene the shear term sees both components reversed
+    (no slip).  Pressure by ``cylinder_pressure`` (default here: ``balance``).
+    """
+
+    name = "marrone2011"
+
+    @classmethod
+    def describe(cls, s):
+        return f"mirror-point velocity, pressure {s['cylinder_pressure']}"
+
+    @property
+    def needs_mirror(self) -> bool:
+        return True
+
+    def reflect(self, u_m, v_m):
+        """Free slip: the normal component reversed, the tangential one kept."""
+        c = self.cyl
+        vn = u_m * c.nxk + v_m * c.nyk
+        return u_m - 2.0 * vn * c.nxk, v_m - 2.0 * vn * c.nyk
+
+    def state(self, hood, rho, p, u, v, t):
+        V = self.volumes(hood, rho)
+        p_s = self.surface_pressure(hood, V, p)
+        p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
+        choice = self.cyl.pressure
+        if choice == "balance":
+            p_k = self.balance_pressure(p_m, u_m, v_m, t)
+        else:
+            p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V)
+        uk, vk = self.reflect(u_m, v_m)
+        if self.sol.viscosity == NONE:
+            return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)
+        return CylinderState(self.density(p_k), p_k, uk, vk, -u_m, -v_m, p_s)
+
+    def corrected(self, hood, V, Gu, Gv, cs):
+        """The corrected velocity G of eq. (50) at the mirror points, reflected as v is."""
+        G_m, H_m = self.mirror_sample(hood, V, Gu, Gv)
+        return self.reflect(G_m, H_m)
+
+
+BOUNDARIES = {b.name: b for b in (Eq31, Adami2012, MonaghanKajtar2009, Marrone2011)}
 METHODS = ("none", *BOUNDARIES)
 
 

@@ -38,7 +38,8 @@ Choices the paper leaves open (NOTES.md; documented in docs/choices.md):
 * The resultant: F = - oint p n ds by the trapezoidal rule over the boundary points (spectrally
   accurate for a periodic integrand), theta counter-clockwise from +x; cross-check: the sum of
   the pair forces the fluid exerts on the virtual particles (or the reaction of the repulsive
-  forces).  In a viscous scene the viscous part of the pair sum is added to ``cylinder_fx/fy``.
+  forces).  The series reports the pair force as ``cylinder_fx/fy`` (what the fluid exchanges with
+  the boundary; viscous part included) and the sampled resultant as ``cylinder_f?_sampled``.
 """
 from __future__ import annotations
 
@@ -54,7 +55,7 @@ from .neighbours import separation
 from .momentum import pressure_term
 from .viscosity import viscous_term
 
-PRESSURES = ("surface", "adami")
+PRESSURES = ("surface", "adami", "balance")
 SAMPLINGS = ("mls", "shepard")
 MK_SPACING_RATIO = 2.0   # beta = fluid spacing / boundary-particle spacing (Monaghan & Kajtar: 2)
 
@@ -87,6 +88,7 @@ class Cylinder:
     j1: np.ndarray
     w0: np.ndarray
     has_virtual: bool = True  # the method's particles take part in the SPH sums as neighbours
+    depth: np.ndarray | None = None  # a - r_k of each virtual particle [m]
     lu: tuple | None = None   # LU factors of the eq. (31) matrix
     viscous: bool = False     # the factors are of the two-component system
 
@@ -105,6 +107,11 @@ class Cylinder:
     def surface_point(self):
         """The point on r = a at each virtual particle's angle."""
         return self.xc + self.a * self.nxk, self.yc + self.a * self.nyk
+
+    def mirror_points(self):
+        """r_m = x_c + (2a - r_k) e_r: each virtual particle's image across the surface."""
+        rm = self.a + self.depth
+        return self.xc + rm * self.nxk, self.yc + rm * self.nyk
 
     def signed_distance(self, x, y) -> np.ndarray:
         """Distance from the surface, positive in the fluid [m]."""
@@ -147,7 +154,7 @@ def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float,
     cyl = Cylinder(method, float(xc), float(yc), a, float(dx), pressure, sampling,
                    float(mk_strength), theta, xc + a * nx, yc + a * ny, nx, ny,
                    xc + radii * nxk, yc + radii * nyk, nxk, nyk, dx * dx, j0, j1, w0,
-                   has_virtual=layout == "rings")
+                   has_virtual=layout == "rings", depth=a - radii)
     if matrix:
         A = eq31_matrix_viscous(cyl, kernel) if viscous else eq31_matrix(cyl, kernel)
         cyl.lu = scipy.linalg.lu_factor(A)
@@ -275,6 +282,49 @@ def sample(xq, yq, x, y, V, f, start, index, n_src, k, box, mls):
         num = (r0 * (m11 * m22 - m12 * m12) - m01 * (r1 * m22 - m12 * r2)
                + m02 * (r1 * m12 - m11 * r2))
         out[q] = num / det
+    return out
+
+
+@njit(cache=True)
+def sample_fields(xq, yq, x, y, V, F, start, index, n_src, k, box):
+    """The MLS fit of :func:`sample` for several fields at once: F is (fields, sources).
+
+    Returns (fields, queries); Shepard where the moment matrix is singular, 0 where a query
+    point has no source in reach.
+    """
+    nq, nfld = xq.size, F.shape[0]
+    out = np.zeros((nfld, nq))
+    r = np.empty((nfld, 3))
+    for q in range(nq):
+        m00 = m01 = m02 = m11 = m12 = m22 = 0.0
+        r[:, :] = 0.0
+        for n in range(start[q], start[q + 1]):
+            b = index[n]
+            if b >= n_src:
+                continue
+            dx, dy = separation(x[b], y[b], xq[q], yq[q], box)   # x_bq = x_b - x_q
+            w = V[b] * kernel_w(k, dx * dx + dy * dy)
+            m00 += w
+            m01 += w * dx
+            m02 += w * dy
+            m11 += w * dx * dx
+            m12 += w * dx * dy
+            m22 += w * dy * dy
+            for f in range(nfld):
+                r[f, 0] += w * F[f, b]
+                r[f, 1] += w * F[f, b] * dx
+                r[f, 2] += w * F[f, b] * dy
+        if m00 <= 0.0:
+            continue
+        det = (m00 * (m11 * m22 - m12 * m12) - m01 * (m01 * m22 - m12 * m02)
+               + m02 * (m01 * m12 - m11 * m02))
+        scale = m00 * m11 * m22
+        for f in range(nfld):
+            if scale <= 0.0 or abs(det) < 1e-10 * scale:
+                out[f, q] = r[f, 0] / m00
+            else:
+                out[f, q] = (r[f, 0] * (m11 * m22 - m12 * m12) - m01 * (r[f, 1] * m22 - m12 * r[f, 2])
+                             + m02 * (r[f, 1] * m12 - m11 * r[f, 2])) / det
     return out
 
 

@@ -22,6 +22,8 @@ from numba import njit, prange
 from . import cylinder as cyl_mod
 from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
+from .diffusion import density_diffusion, renormalised_density_gradient
+from .shifting import SHIFT_REACH, shift, shifting_gradients
 from .eos import tait_pressure
 from .kernels import grad_w
 from .momentum import pressure_term
@@ -103,6 +105,7 @@ class Rates:
     Fy: np.ndarray
     Gu: np.ndarray
     Gv: np.ndarray
+    shift_grads: np.ndarray | None = None   # C, grad C, grad u, v, rho (particle shifting)
 
 
 @dataclass
@@ -128,6 +131,7 @@ class Neighbourhood:
     t_ref: float = 0.0  # time when built
     at_surface: Neighbours | None = None
     at_virtual: Neighbours | None = None
+    at_mirror: Neighbours | None = None   # near the virtual particles' mirror points
 
 
 class Solver:
@@ -161,6 +165,11 @@ class Solver:
         self.rebuilds = 0     # lists rebuilt because they went stale (moved > skin/2)
         self.hood = None      # the neighbourhood kept from step to step (Verlet list)
         self.body_ramp = scene.body_ramp   # b(t) = body_force * ramp(t), or constant
+        self.diffusion = s.get("density_diffusion", "none")
+        self.diffusion_coef = float(s.get("delta", 0.1)) * self.k.h * self.c0
+        self.shifting = s.get("shifting", "none")
+        self.shifting_a = float(s.get("shifting_a", 2.0))
+        self.shift_near_cylinder = s.get("shifting_region", "fluid") == "cylinder"
         self.cyl = scene.cylinder          # None: no cylinder work at all
         self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
         self.reflect_cylinder = s["wall_crossing"] == "reflect"
@@ -185,6 +194,8 @@ class Solver:
         if c is not None:
             hood.at_surface = neighbour_list(cells, c.xs, c.ys)
             hood.at_virtual = neighbour_list(cells, c.xk, c.yk)
+            if self.boundary.needs_mirror:
+                hood.at_mirror = neighbour_list(cells, *c.mirror_points())
         return hood
 
     def restore_neighbourhood(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> None:
@@ -226,7 +237,7 @@ class Solver:
         x, y, m = self._with_ghost_positions(fluid, g)
         return Neighbourhood(g, hood.nb, x, y, m, hood.x_ref, hood.y_ref, hood.n_src,
                              w_ref=hood.w_ref, t_ref=hood.t_ref, at_surface=hood.at_surface,
-                             at_virtual=hood.at_virtual)
+                             at_virtual=hood.at_virtual, at_mirror=hood.at_mirror)
 
     def invalidate(self) -> None:
         """Forget the kept neighbourhood (after a reorder: its indices no longer hold)."""
@@ -267,7 +278,10 @@ class Solver:
                 cat([u, cs.u_visc]), cat([v, cs.v_visc]), cs)
 
     # -- one stage -------------------------------------------------------------------------
-    def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None) -> Rates:
+    def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None,
+              shifting: bool = False) -> Rates:
+        """M, F and G of the fluid at one stage; with ``shifting`` also the gradients the
+        particle shift needs (sphref.shifting)."""
         hood = hood or self.neighbourhood(fluid, t)
         nf, nb, g = fluid.n, hood.nb, hood.ghosts
         m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
@@ -294,7 +308,25 @@ class Solver:
         if extra is not None:
             Fx += extra[0]
             Fy += extra[1]
-        return Rates(M, Fx, Fy, Gu, Gv)
+        if self.diffusion != "none":
+            M = M + self.density_diffusion(nf, hood, m, rho)
+        grads = None
+        if shifting:
+            grads = shifting_gradients(nf, hood.x, hood.y, m, rho, u, v, nb.start, nb.index,
+                                       self.k, self.box)
+        return Rates(M, Fx, Fy, Gu, Gv, grads)
+
+    def density_diffusion(self, nf: int, hood: Neighbourhood, m, rho) -> np.ndarray:
+        """The delta-SPH term D_a of ``density_diffusion`` (sphref.diffusion)."""
+        nb, ns = hood.nb, hood.n_src
+        if self.diffusion == "antuono2010":
+            gx, gy = renormalised_density_gradient(nf, hood.x, hood.y, m, rho, nb.start,
+                                                   nb.index, ns, self.k, self.box)
+            gx, gy = self.with_ghosts(hood.ghosts, gx, gy)
+        else:
+            gx = gy = np.zeros(ns)
+        return density_diffusion(nf, hood.x, hood.y, m, rho, gx, gy, nb.start, nb.index, ns,
+                                 self.k, self.box, self.diffusion_coef)
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
@@ -331,13 +363,18 @@ class Solver:
         half.y = fluid.y + 0.5 * dt * r0.Gv
         self.wrap(half, t + 0.5 * dt)
         self.hood = self.refresh(hood, half, t + 0.5 * dt)
-        r1 = self.rates(half, t + 0.5 * dt, self.hood)
+        r1 = self.rates(half, t + 0.5 * dt, self.hood, shifting=self.shifting != "none")
         new = fluid.copy()
         new.rho = fluid.rho + dt * r1.M          # Eq. (55)
         new.u = fluid.u + dt * r1.Fx
         new.v = fluid.v + dt * r1.Fy
         new.x = fluid.x + dt * r1.Gu
         new.y = fluid.y + dt * r1.Gv
+        if r1.shift_grads is not None:
+            near = None
+            if self.shift_near_cylinder and self.cyl is not None:
+                near = self.cyl.signed_distance(new.x, new.y) < SHIFT_REACH * self.cyl.dx
+            shift(new, r1.shift_grads, self.shifting_a, self.k.h, dt, near)
         self.wrap(new, t + dt)
         return new
 

@@ -188,10 +188,10 @@ def plot_force_and_gauges(run_dir: Path) -> Path | None:
     row = 0
     if has_force:
         ax = axes[row][0]
-        ax.plot(s["t"], s["cylinder_fx"], label="F_x = -oint p n_x ds")
-        ax.plot(s["t"], s["cylinder_fy"], label="F_y")
-        ax.plot(s["t"], s["cylinder_fx_pairs"], ":", label="F_x, pair-force cross-check")
-        ax.plot(s["t"], s["cylinder_fy_pairs"], ":", label="F_y, pair-force cross-check")
+        ax.plot(s["t"], s["cylinder_fx"], label="F_x (pair force on the boundary)")
+        ax.plot(s["t"], s["cylinder_fy"], label="F_y (pair force)")
+        ax.plot(s["t"], s["cylinder_fx_sampled"], ":", label="F_x = -oint p n_x ds (sampled p)")
+        ax.plot(s["t"], s["cylinder_fy_sampled"], ":", label="F_y, sampled p")
         ax.set_ylabel("force [N/m]")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import shutil
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from .particles import Fluid
 from .timestep import check_fixed_dt, stability_limits
 
 
+SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled| / |F_pairs| differs from 1 by more
 PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
 
 
@@ -58,6 +60,7 @@ class Runner:
     def __init__(self, scene, run_dir: Path | None = None):
         self.scene = scene
         self.solver = Solver(scene)
+        self._warned_force = False
         self.run_dir = Path(run_dir) if run_dir else None
         s = scene.params
         self.fixed_dt = float(s["dt"])
@@ -134,10 +137,22 @@ class Runner:
             row.update(self.scene.diagnostics(fluid, t))
         if self.solver.cyl is not None:
             rep = self.solver.cylinder_report(fluid, t)
-            row.update({"cylinder_fx": rep["fx"], "cylinder_fy": rep["fy"],
-                        "cylinder_fx_pairs": rep["fx_pairs"], "cylinder_fy_pairs": rep["fy_pairs"],
+            # the force is what the fluid exchanges with the boundary (the pair sum); the
+            # resultant of the sampled p(theta) is kept beside it with their ratio
+            ratio = math.hypot(rep["fx"], rep["fy"]) / max(math.hypot(rep["fx_pairs"],
+                                                                      rep["fy_pairs"]), 1e-300)
+            row.update({"cylinder_fx": rep["fx_pairs"], "cylinder_fy": rep["fy_pairs"],
+                        "cylinder_fx_sampled": rep["fx"], "cylinder_fy_sampled": rep["fy"],
+                        "cylinder_sampled_over_pairs": ratio,
                         "cylinder_gap_min_over_dx": rep["gap_min_over_dx"],
                         "cylinder_reflections": self.solver.cylinder_reflections})
+            if abs(ratio - 1.0) > SAMPLED_PAIRS_WARN and not self._warned_force:
+                self._warned_force = True
+                warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the resultant of the sampled "
+                              f"surface pressure is {ratio:.3g} times the pair force on the "
+                              f"cylinder (more than {SAMPLED_PAIRS_WARN:.0%} apart): the boundary "
+                              f"is not consistent at this resolution; cylinder_fx/fy report the "
+                              f"pair force", RuntimeWarning, stacklevel=2)
             frame = pd.DataFrame({"t": t, "theta_deg": np.degrees(rep["theta"]), "p": rep["p"]})
             self._pressure_rows.append(frame)
             self._pressure_all.append(frame)

@@ -14,6 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .boundaries import METHODS as CYLINDER_METHODS
+from .cylinder import PRESSURES as CYLINDER_PRESSURES
 from .kernels import KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
@@ -105,6 +106,17 @@ SOLVER_PARAMS = (
           0, 100000),
     Param("reinit_kernel", "shepard", "-", "eq. (53) with the plain kernel or the Shepard kernel (17)",
           choices=("plain", "shepard")),
+    Param("density_diffusion", "none", "-",
+          "delta-SPH density diffusion added to eq. (50): none (the paper), molteni2009 or "
+          "antuono2010 (exact for a linear density: use under gravity)",
+          choices=("none", "molteni2009", "antuono2010")),
+    Param("delta", 0.1, "-", "delta of the density diffusion, D = delta h c0 sum ...", 0.0, 1.0),
+    Param("shifting", "none", "-", "particle shifting after each step: none or lind2012 "
+          "(Lind et al. 2012, with Taylor-corrected u, v, rho)", choices=("none", "lind2012")),
+    Param("shifting_a", 2.0, "-", "Lind et al. (2012) coefficient A of D = A h |u|max dt", 0.0, 100.0),
+    Param("shifting_region", "fluid", "-", "shifted particles: fluid (all away from a free "
+          "surface) or cylinder (within 8 dx of the cylinder's surface)",
+          choices=("fluid", "cylinder")),
     Param("mirror_pressure", "hydrostatic", "-",
           "pressure of wall mirrors: hydrostatic (default) or copy (the paper's words)",
           choices=("hydrostatic", "copy")),
@@ -133,8 +145,10 @@ CYLINDER_PARAMS = (
     Param("cylinder_layers", 0, "-", "rings of virtual particles; 0 = enough to fill one support",
           0, 100),
     Param("cylinder_pressure", "surface", "-",
-          "pressure of the eq31 virtual particles: surface (sampled, carried along b) or adami",
-          choices=("surface", "adami")),
+          "pressure of the virtual particles (eq31, marrone2011): surface (sampled, carried "
+          "along b), adami (Adami et al. 2012 extrapolation) or balance (the mirror point's "
+          "pressure less the normal momentum balance rho (b.n + u_t^2/a) over 2 d)",
+          choices=CYLINDER_PRESSURES),
     Param("cylinder_sampling", "mls", "-", "fluid sampled at the surface by mls (linear) or shepard",
           choices=("mls", "shepard")),
     Param("cylinder_fill", "rings", "-",

@@ -9,7 +9,7 @@ from .kernels import make_kernel
 from .lattice import square_lattice
 from .momentum import body_force
 from .particles import Fluid
-from .scene import CYLINDER_METHODS, CYLINDER_PARAMS, Param, Scene, lattice_mass, scene
+from .scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, lattice_mass, scene
 from .timestep import resolve_sound_speed
 from .walls import SLIPS, Wall
 
@@ -51,6 +51,10 @@ def _terms(s: dict, walls) -> list[str]:
              f"viscosity {s['viscosity']} mu={s['mu']:g} Pa s" if s["viscosity"] != "none" else None,
              f"density re-init (53) {s['reinit_kernel']} every {s['reinit_every']}"
              if s["reinit_every"] > 0 else None,
+             f"density diffusion {s['density_diffusion']} delta={s['delta']:g}"
+             if s["density_diffusion"] != "none" else None,
+             f"particle shifting {s['shifting']} A={s['shifting_a']:g} ({s['shifting_region']})"
+             if s["shifting"] != "none" else None,
              f"mirror walls ({', '.join(w.name + ':' + w.slip for w in walls)}), "
              f"mirror pressure {s['mirror_pressure']}" if walls else None]
     return [t for t in terms if t]
@@ -185,10 +189,10 @@ def pack_near_cylinder(fluid: Fluid, cyl, walls, kernel, dx: float, reach: float
 def _cylinder_term(s: dict) -> list[str]:
     if s.get("cylinder", "none") == "none":
         return []
-    detail = {"eq31": f"pressure {s['cylinder_pressure']}", "adami2012": "Adami extrapolation",
-              "monaghan_kajtar2009": f"K = {s['cylinder_mk_strength']:g} c0^2"}[s["cylinder"]]
+    from .boundaries import BOUNDARIES
     return [f"cylinder {s['cylinder']} (D = {s['cylinder_d']:g} m at ({s['cylinder_x']:g}, "
-            f"{s['cylinder_y']:g}), {detail}, sampling {s['cylinder_sampling']})"]
+            f"{s['cylinder_y']:g}), {BOUNDARIES[s['cylinder']].describe(s)}, sampling "
+            f"{s['cylinder_sampling']})"]
 
 
 @scene(
@@ -492,8 +496,8 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
           choices=CYLINDER_METHODS),
     Param("cylinder_pressure", "adami", "-",
           "pressure of the eq31 virtual particles: adami (default here: with surface, particles "
-          "reached the cylinder under gravity at D/dx = 8) or surface",
-          choices=("surface", "adami")),
+          "reached the cylinder under gravity at D/dx = 8), surface or balance",
+          choices=CYLINDER_PRESSURES),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d", "cylinder_pressure",
                                                     "cylinder_fill")],

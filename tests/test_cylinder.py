@@ -216,7 +216,8 @@ def test_run_directory_has_the_cylinder_outputs_and_resume_keeps_the_bits(tmp_pa
     assert list(pa.columns) == ["t", "theta_deg", "p"]
     assert pa.shape == pb.shape and np.allclose(pa.to_numpy(), pb.to_numpy(), rtol=1e-9)
     ns = ra.series
-    for col in ("cylinder_fx", "cylinder_fy", "cylinder_fx_pairs", "cylinder_gap_min_over_dx"):
+    for col in ("cylinder_fx", "cylinder_fy", "cylinder_fx_sampled", "cylinder_sampled_over_pairs",
+                "cylinder_gap_min_over_dx"):
         assert col in ns
     # theta counter-clockwise from +x on [0, 360)
     th = np.sort(pa["theta_deg"].unique())

@@ -9,14 +9,14 @@ import numpy as np
 
 from sphref import cylinder as cyl_mod
 from sphref.boundaries import make_cylinder
-from sphref.eos import reference_pressure
+from sphref.eos import reference_pressure, tait_density
 from sphref.integrator import Solver
 from sphref.kernels import kernel_w
 from sphref.lattice import square_lattice
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner
 from sphref.scene import SOLVER_DEFAULTS, Scene, build_scene
-from sphref.scenes import _kernel
+from sphref.scenes import _kernel, place_cylinder
 
 from ..harness import Case, Expect
 
@@ -27,10 +27,13 @@ U = 1.0          # static test: the uniform stream [m/s]
 FRACTIONS = (0.125, 0.25, 0.5)   # dynamic test: compared when the stream has travelled s = f a
 TAGS = {0.125: "a8", 0.25: "a4", 0.5: "a2"}   # metric suffixes: s = a/8, a/4, a/2
 METHODS = {
-    "eq31": {"cylinder": "eq31"},
+    "eq31": {"cylinder": "eq31", "cylinder_pressure": "surface"},
     "eq31_adami_pressure": {"cylinder": "eq31", "cylinder_pressure": "adami"},
+    "eq31_balance": {"cylinder": "eq31", "cylinder_pressure": "balance"},
     "adami2012": {"cylinder": "adami2012"},
     "monaghan_kajtar2009": {"cylinder": "monaghan_kajtar2009"},
+    "marrone2011": {"cylinder": "marrone2011", "cylinder_pressure": "balance"},
+    "marrone2011_adami_pressure": {"cylinder": "marrone2011", "cylinder_pressure": "adami"},
 }
 RECORDS: dict = {}   # (method, n) -> what the plots need
 
@@ -65,20 +68,52 @@ def surface_pressure(theta, f, Us, rho=RHO0, a=A):
 # -- static: one eq. (31) solve on a lattice carrying the potential flow -----------------------
 
 def _static_scene(method: str, n: int):
+    """The stream scene's own fill (rings next to the surface, the lattice beyond) out to 4 D,
+    carrying the steady potential flow, with its exact pressure p = rho0 (U^2 - |u|^2) / 2."""
     dx = D / n
-    s = {**SOLVER_DEFAULTS, "gravity": 0.0, "dx": dx}
+    spec = {k: v for k, v in METHODS[method].items() if k.startswith("cylinder")}
+    s = {**SOLVER_DEFAULTS, "gravity": 0.0, "dx": dx, "xsph_eps": 0.0,
+         "cylinder_pressure": "surface", "cylinder_layers": 0, "cylinder_sampling": "mls",
+         "cylinder_mk_strength": 0.01, "cylinder_fill": "rings", **spec,
+         "cylinder_x": 0.0, "cylinder_y": 0.0, "cylinder_d": D}
     k = _kernel(s, dx)
     half = 4.0 * D
     x, y = square_lattice((-half, half), (-half, half), dx)
-    keep = np.hypot(x, y) >= A + 0.5 * dx
-    x, y = x[keep], y[keep]
-    u, v = potential_flow_velocity(x, y)
-    fluid = Fluid.new(x, y, RHO0, RHO0 * dx * dx, u, v)
-    cyl = make_cylinder(METHODS[method]["cylinder"], 0.0, 0.0, D, dx, k,
-                        pressure=METHODS[method].get("cylinder_pressure", "surface"))
+    fluid, cyl = place_cylinder(Fluid.new(x, y, RHO0, RHO0 * dx * dx), s, k, [], dx)
     c0 = 10.0 * U
-    return Scene("static", s, fluid, k, [], c0=c0, P0=reference_pressure(c0, RHO0, 7.0),
-                 cylinder=cyl), fluid, cyl
+    P0 = reference_pressure(c0, RHO0, 7.0)
+    u, v = potential_flow_velocity(fluid.x, fluid.y)
+    rho = tait_density(0.5 * RHO0 * (U * U - u * u - v * v), RHO0, P0, 7.0)
+    fluid = Fluid.new(fluid.x, fluid.y, rho, rho * dx * dx, u, v)
+    return Scene("static", s, fluid, k, [], c0=c0, P0=P0, cylinder=cyl), fluid, cyl
+
+
+def continuity_defect_prediction(h_over_dx: float) -> float:
+    """The eq. (31) first-layer divergence error, in U/a, at depth d = dx/2 (cause 1 of the
+    cylinder diagnosis; docs/cylinder.md): the virtual particles carry no tangential velocity,
+    so the layer sees only the fluid-side fraction phi(d) = [1 + erf(d/h)] / 2 of du_t/ds =
+    2 U/a cos(theta): error (1 - phi) 2 U/a cos(theta), independent of resolution."""
+    phi = 0.5 * (1.0 + math.erf(0.5 / h_over_dx))
+    return 2.0 * (1.0 - phi)
+
+
+def _first_layer_errors(scene, sol, fluid, hood, cyl):
+    """cos(theta) amplitude of the SPH divergence -M/rho over the first fluid layer [U/a], and
+    the mean normal acceleration error there [U^2/a] against the exact -grad p / rho."""
+    r = sol.rates(fluid, 0.0, hood)
+    gap = cyl.signed_distance(fluid.x, fluid.y)
+    first = gap < scene.dx
+    th = np.arctan2(fluid.y[first] - cyl.yc, fluid.x[first] - cyl.xc)
+    div = -r.M[first] / fluid.rho[first]
+    amp = 2.0 * np.mean(div * np.cos(th)) * A / U
+    # exact acceleration of the steady flow: grad(|u|^2 / 2), by central differences
+    e = 1e-6
+    q = lambda x, y: 0.5 * sum(c * c for c in potential_flow_velocity(x, y))  # noqa: E731
+    xf, yf = fluid.x[first], fluid.y[first]
+    ax = (q(xf + e, yf) - q(xf - e, yf)) / (2 * e)
+    ay = (q(xf, yf + e) - q(xf, yf - e)) / (2 * e)
+    an_err = (r.Fx[first] - ax) * np.cos(th) + (r.Fy[first] - ay) * np.sin(th)
+    return float(amp), float(np.mean(an_err) * A / (U * U))
 
 
 def _interpolated(hood, V, u, v, k, xq, yq, nx, ny):
@@ -114,7 +149,11 @@ def measure_static(method: str, n: int) -> dict:
     vs = cyl_mod.sample(cyl.xs, cyl.ys, hood.x, hood.y, Vf, v, s.start, s.index, hood.n_src, k,
                         scene.box, True)
     ut = -cyl.ny * us + cyl.nx * vs
-    return {"vn_points_max": float(np.abs(vn_bp).max() / U),
+    div_amp, an_err = _first_layer_errors(scene, sol, fluid, hood, cyl)
+    return {"div_first_layer": div_amp, "div_first_layer_abs": abs(div_amp),
+            "an_first_layer": an_err, "an_first_layer_abs": abs(an_err),
+            "div_prediction_eq31": continuity_defect_prediction(scene.params["h_over_dx"]),
+            "vn_points_max": float(np.abs(vn_bp).max() / U),
             "vn_between_max": float(np.abs(vn_mid).max() / U),
             "vn_outside_err_max": float(np.abs(vn_out - ur_exact).max() / U),
             "ut_err_max": float(np.abs(ut + 2.0 * U * np.sin(cyl.theta)).max() / U)}
@@ -128,13 +167,41 @@ def _far_pressure(fluid, p, xc, L):
     return float(np.mean(p[d >= 0.25 * L]))
 
 
+def blockage_factor(a: float, H: float) -> float:
+    """F / (rho pi a^2 f) for the square array of cylinders that the periodic channel with
+    mirror walls makes (period L = H): (1 - c) / (1 + c), c = pi a^2 / H^2 (docs/cylinder.md)."""
+    c = math.pi * a * a / (H * H)
+    return (1.0 - c) / (1.0 + c)
+
+
+def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
+                         length: float = 40.0) -> np.ndarray:
+    """The body force as the weakly compressible fluid answers it at the surface: f convolved
+    with R(ka) = -H1(ka) / (ka H1'(ka)), k = omega / c0 (the compact acoustic dipole a rigid
+    cylinder radiates in a uniformly accelerated stream; docs/cylinder.md).
+
+    The ramp's derivative f' is compact, so R is applied to f' by an FFT over ``length``
+    seconds (zero-padded) and integrated back; numpy's e^{+i omega t} convention makes the
+    outgoing wave H2 = conj(H1).  Free field: valid until the periodic images' waves return.
+    """
+    from scipy.special import h2vp, hankel2
+    n = int(round(length / dt))
+    t = np.arange(n) * dt
+    T = stream.T
+    fp = np.where(t < T, stream.f0 * 0.5 * math.pi / T * np.sin(math.pi * t / T), 0.0)
+    z = 2.0 * math.pi * np.fft.rfftfreq(n, dt) * a / c0
+    R = np.ones(z.size, dtype=complex)
+    R[1:] = -hankel2(1, z[1:]) / (z[1:] * h2vp(1, z[1:]))
+    f_c = np.cumsum(np.fft.irfft(np.fft.rfft(fp) * R, n)) * dt
+    return np.interp(np.asarray(times, float), t, f_c)
+
+
 def measure_dynamic(method: str, n: int) -> dict:
     scene = build_scene("cylinder_stream", {**METHODS[method], "d_over_dx": n,
                                             "cylinder_d": D, "series_dt": 0.002})
     stream, cyl, H = scene.stream, scene.cylinder, scene.params["domain_over_d"] * D
-    # blockage: the cylinder's reaction slows the mean stream, U' = f / (1 + pi a^2 / A_f)
-    A_f = H * H - math.pi * A * A
-    slow = 1.0 / (1.0 + math.pi * A * A / A_f)
+    block = blockage_factor(A, H)            # F = rho pi a^2 f (1 - c) / (1 + c)
+    slow = 1.0 / (1.0 + math.pi * A * A / (H * H))   # mean stream: U' = f / (1 + c)
     runner = Runner(scene)
     fluid, clock, out, frames, series = None, None, {}, [], []
     penetrated, uncovered = 0.0, 0.0
@@ -145,17 +212,26 @@ def measure_dynamic(method: str, n: int) -> dict:
             series.append(res.series)
             rep = runner.solver.cylinder_report(fluid, res.t)
             p_inf = _far_pressure(fluid, runner.pressure(fluid), cyl.xc, H)
-            f, Us = stream.f(res.t) * slow, stream.U(res.t) * slow
+            f_inc = stream.f(res.t)
+            f_c = float(compressible_forcing(stream, scene.c0, A, [res.t])[0])
+            Us = stream.U(res.t) * slow
             # boundary points with no fluid in reach (the fluid has left the surface): p = NaN
             uncovered = max(uncovered, float(np.mean(~np.isfinite(rep["p"]))))
-            p_ref = surface_pressure(cyl.theta, f, Us)
-            scale = RHO0 * A * f
+            p_ref = surface_pressure(cyl.theta, f_c * block, Us)
+            p_inc = surface_pressure(cyl.theta, f_inc * block, Us)
+            scale = RHO0 * A * f_inc * block
             tag = TAGS[q]
             out[f"p_rms_{tag}"] = float(np.sqrt(np.mean((rep["p"] - p_inf - p_ref) ** 2)) / scale)
-            F_ref = RHO0 * math.pi * A * A * f
-            out[f"F_ratio_{tag}"] = rep["fx"] / F_ref
-            out[f"F_pairs_ratio_{tag}"] = rep["fx_pairs"] / F_ref
-            out[f"Fy_over_F_{tag}"] = rep["fy"] / F_ref
+            out[f"p_rms_incompressible_{tag}"] = float(
+                np.sqrt(np.mean((rep["p"] - p_inf - p_inc) ** 2)) / scale)
+            F_ref = RHO0 * math.pi * A * A * f_c * block
+            F_inc = RHO0 * math.pi * A * A * f_inc * block
+            out[f"compressible_factor_{tag}"] = f_c / f_inc
+            out[f"F_ratio_{tag}"] = rep["fx_pairs"] / F_ref
+            out[f"F_sampled_ratio_{tag}"] = rep["fx"] / F_ref
+            out[f"F_ratio_incompressible_{tag}"] = rep["fx_pairs"] / F_inc
+            out[f"sampled_over_pairs_{tag}"] = rep["fx"] / rep["fx_pairs"]
+            out[f"Fy_over_F_{tag}"] = rep["fy_pairs"] / F_ref
             frames.append((res.t, q, rep["p"] - p_inf, p_ref, scale))
     except InstabilityError as err:
         penetrated = 1.0 if "cylinder" in str(err) else 0.0
@@ -163,13 +239,21 @@ def measure_dynamic(method: str, n: int) -> dict:
     import pandas as pd
     ser = pd.concat(series, ignore_index=True) if series else pd.DataFrame()
     tags = [TAGS[q] for q in FRACTIONS]
+
+    def worst(prefix):
+        vals = [out.get(f"{prefix}_{t}", math.nan) for t in tags]
+        return max(vals, key=lambda r: abs(r - 1.0) if r == r else math.inf)
+
     out["p_rms_max"] = max((out.get(f"p_rms_{t}", math.nan) for t in tags), default=math.nan)
-    ratios = [out.get(f"F_ratio_{t}", math.nan) for t in tags]
-    out["F_ratio_worst"] = max(ratios, key=lambda r: abs(r - 1.0) if r == r else math.inf)
+    out["F_ratio_worst"] = worst("F_ratio")
     out["F_err_worst"] = abs(out["F_ratio_worst"] - 1.0)
+    out["F_sampled_err_worst"] = abs(worst("F_sampled_ratio") - 1.0)
+    out["F_incompressible_err_worst"] = abs(worst("F_ratio_incompressible") - 1.0)
+    out["sampled_pairs_disagreement"] = abs(worst("sampled_over_pairs") - 1.0)
     if not ser.empty:
         window = ser[ser["s_stream"] >= FRACTIONS[0] * A]
-        F_th = RHO0 * math.pi * A * A * slow * window["f_body"]
+        F_th = RHO0 * math.pi * A * A * block * compressible_forcing(stream, scene.c0, A,
+                                                                     window["t"])
         out["F_ratio_window_mean"] = float(window["cylinder_fx"].mean() / F_th.mean())
         out["gap_min_over_dx"] = float(ser["cylinder_gap_min_over_dx"].min())
         out["cylinder_reflections"] = float(ser["cylinder_reflections"].max())
@@ -177,8 +261,11 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["penetrated"] = penetrated
     out["uncovered_fraction"] = uncovered
     out["blockage_D_over_H"] = D / H
+    out["mach"] = stream.U(scene.t_end) / scene.c0
     out["n_particles"] = scene.fluid.n
-    RECORDS[(method, n)] = {"frames": frames, "series": ser, "slow": slow}
+    RECORDS[(method, n)] = {"frames": frames, "series": ser, "block": block,
+                            "f_c": compressible_forcing(stream, scene.c0, A, ser["t"])
+                            if not ser.empty else None}
     return out
 
 
@@ -264,9 +351,12 @@ def _plots(res, outdir):
         if ser.empty:
             continue
         ax.plot(ser["s_stream"] / A, ser["cylinder_fx"] / (RHO0 * math.pi * A * A), lw=0.9, label=m)
-    ser = next(RECORDS[(m, n)]["series"] for m in methods)
-    ax.plot(ser["s_stream"] / A, RECORDS[(methods[0], n)]["slow"] * ser["f_body"], "k--",
-            lw=1.2, label="potential flow: F = rho pi a^2 U'")
+    rec = next(RECORDS[(m, n)] for m in methods if not RECORDS[(m, n)]["series"].empty)
+    ser = rec["series"]
+    ax.plot(ser["s_stream"] / A, rec["block"] * ser["f_body"], "k:", lw=1.0,
+            label="incompressible: rho pi a^2 f (1 - c)/(1 + c)")
+    ax.plot(ser["s_stream"] / A, rec["block"] * rec["f_c"], "k--", lw=1.2,
+            label="weakly compressible: f convolved with R(ka)")
     ax.set_xlabel("s / a (distance travelled by the stream)")
     ax.set_ylabel("F_x / (rho pi a^2)  [m/s^2]")
     ax.set_title(f"Force on the cylinder, D/dx = {n}", fontsize=10)

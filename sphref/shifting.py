@@ -1,0 +1,83 @@
+"""Particle shifting (Lind, Xu, Stansby & Rogers 2012), an option of the run (setting ``shifting``).
+
+After each step every shifted particle moves by
+
+    dr_a = -D grad C_a,   D = A h |u|_max dt,   C_a = sum_b V_b W_ab,
+
+(Lind et al. 2012, eqs. 9-10 with their coefficient A, setting ``shifting_a``; the step is
+capped at 0.1 h), C over the fluid, its mirrors and the cylinder's virtual particles, so that
+particles spread towards a uniform arrangement without crossing a boundary.  The shift is not
+a motion of the fluid: the particle's velocity and density are corrected to the new position
+by a Taylor expansion, phi_a' = phi_a + dr_a . grad phi_a, with the difference gradient
+grad phi_a = sum_b V_b (phi_b - phi_a) grad_a W_ab (Lind et al. 2012, eq. 11; zero for a
+uniform field, so a uniform flow is left unchanged).  Near a free surface (C_a < 0.9) particles
+are not shifted: the gradient of C there measures the surface, not disorder.  The gradients
+are those of the corrector stage (the state at t + dt/2): one extra gather pass, no extra
+neighbour search.  ``shifting_region = cylinder`` shifts only the fluid within
+``SHIFT_REACH`` particle spacings of the cylinder's surface.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .kernels import grad_w, kernel_w
+from .neighbours import separation
+
+FORMS = ("none", "lind2012")
+REGIONS = ("fluid", "cylinder")
+SURFACE_C = 0.9      # C_a below this: a particle at the free surface, not shifted
+MAX_SHIFT = 0.1      # the largest shift in one step, in units of h
+SHIFT_REACH = 8.0    # shifting_region = cylinder: within this many dx of the surface
+
+
+@njit(cache=True, parallel=True)
+def shifting_gradients(nf, x, y, m, rho, u, v, start, index, k, box):
+    """C_a, grad C_a and the difference gradients of u, v and rho at the fluid particles.
+
+    Returns a (9, nf) array: C, dC/dx, dC/dy, du/dx, du/dy, dv/dx, dv/dy, drho/dx, drho/dy.
+    """
+    out = np.zeros((9, nf))
+    for a in prange(nf):
+        c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
+        for n in range(start[a], start[a + 1]):
+            b = index[n]
+            dx, dy = separation(x[a], y[a], x[b], y[b], box)
+            V = m[b] / rho[b]
+            c += V * kernel_w(k, dx * dx + dy * dy)
+            wx, wy = grad_w(k, dx, dy)
+            cx += V * wx
+            cy += V * wy
+            ux += V * (u[b] - u[a]) * wx
+            uy += V * (u[b] - u[a]) * wy
+            vx += V * (v[b] - v[a]) * wx
+            vy += V * (v[b] - v[a]) * wy
+            rx += V * (rho[b] - rho[a]) * wx
+            ry += V * (rho[b] - rho[a]) * wy
+        out[0, a], out[1, a], out[2, a] = c, cx, cy
+        out[3, a], out[4, a], out[5, a], out[6, a] = ux, uy, vx, vy
+        out[7, a], out[8, a] = rx, ry
+    return out
+
+
+def shift(fluid, grads, coefficient: float, h: float, dt: float, mask=None) -> float:
+    """Lind et al. (2012), eqs. (9)-(11): move ``fluid`` in place by dr = -D grad C and correct
+    u, v, rho to the new positions; returns the largest shift [m]."""
+    if fluid.n == 0:
+        return 0.0
+    speed = float(np.sqrt(np.max(fluid.u ** 2 + fluid.v ** 2)))
+    D = coefficient * h * speed * dt
+    sx, sy = -D * grads[1], -D * grads[2]
+    size = np.hypot(sx, sy)
+    cap = MAX_SHIFT * h
+    scale = np.where(size > cap, cap / np.maximum(size, 1e-300), 1.0)
+    keep = grads[0] >= SURFACE_C
+    if mask is not None:
+        keep &= mask
+    sx, sy = np.where(keep, sx * scale, 0.0), np.where(keep, sy * scale, 0.0)
+    fluid.x = fluid.x + sx
+    fluid.y = fluid.y + sy
+    fluid.u = fluid.u + sx * grads[3] + sy * grads[4]
+    fluid.v = fluid.v + sx * grads[5] + sy * grads[6]
+    fluid.rho = fluid.rho + sx * grads[7] + sy * grads[8]
+    return float(np.hypot(sx, sy).max())
