@@ -1,8 +1,8 @@
 """Density diffusion (delta-SPH): an alternative to the periodic re-initialisation of eq. (53).
 
-Setting ``density_diffusion`` (coefficient ``delta``, default 0.1):
+Setting ``density_filter`` (coefficient ``delta``, default 0.1), beside ``reinit`` (the
+paper's eq. 53 every ``reinit_every`` steps) and ``none``:
 
-* ``none`` -- the paper's scheme: eq. (50) alone (eq. 53 every ``reinit_every`` steps, if on);
 * ``molteni2009`` -- Molteni & Colagrossi (2009), eq. (7):
   D_a = delta h c0 sum_b psi_ab . grad_a W_ab V_b,  psi_ab = 2 (rho_b - rho_a) x_ba / |x_ab|^2;
   it diffuses the hydrostatic density gradient too, so under gravity it drives a slow flow;
@@ -23,7 +23,7 @@ from numba import njit, prange
 from .kernels import grad_w
 from .neighbours import separation
 
-FORMS = ("none", "molteni2009", "antuono2010")
+FORMS = ("molteni2009", "antuono2010")
 
 
 @njit(cache=True, parallel=True)

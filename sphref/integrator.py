@@ -22,7 +22,7 @@ from numba import njit, prange
 from . import cylinder as cyl_mod
 from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
-from .diffusion import density_diffusion, renormalised_density_gradient
+from .diffusion import FORMS as DIFFUSION, density_diffusion, renormalised_density_gradient
 from .shifting import SHIFT_REACH, shift, shifting_gradients
 from .eos import tait_pressure
 from .kernels import grad_w
@@ -30,6 +30,7 @@ from .momentum import pressure_term
 from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
 from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
+from .scene import resolve_filters
 from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
 
 from .xsph import corrected_velocity
@@ -150,7 +151,7 @@ class Solver:
         self.c0 = scene.c0
         self.xsph_eps = float(s["xsph_eps"])
         self.mirror_pressure = s["mirror_pressure"]
-        self.reinit_every = int(s["reinit_every"])
+        self.reinit_every = int(s["reinit_every"])   # used when density_filter = reinit
         self.reinit_kernel = s["reinit_kernel"]
         self.bx, self.by = scene.body_force
         self.body = float(np.hypot(self.bx, self.by))  # |b| for the body-force dt limit
@@ -165,9 +166,9 @@ class Solver:
         self.rebuilds = 0     # lists rebuilt because they went stale (moved > skin/2)
         self.hood = None      # the neighbourhood kept from step to step (Verlet list)
         self.body_ramp = scene.body_ramp   # b(t) = body_force * ramp(t), or constant
-        self.diffusion = s.get("density_diffusion", "none")
+        self.density_filter, self.shifting = resolve_filters(s, scene.cylinder is not None)
+        self.diffusion = self.density_filter if self.density_filter in DIFFUSION else "none"
         self.diffusion_coef = float(s.get("delta", 0.1)) * self.k.h * self.c0
-        self.shifting = s.get("shifting", "none")
         self.shifting_a = float(s.get("shifting_a", 2.0))
         self.shift_near_cylinder = s.get("shifting_region", "fluid") == "cylinder"
         self.cyl = scene.cylinder          # None: no cylinder work at all
@@ -317,7 +318,7 @@ class Solver:
         return Rates(M, Fx, Fy, Gu, Gv, grads)
 
     def density_diffusion(self, nf: int, hood: Neighbourhood, m, rho) -> np.ndarray:
-        """The delta-SPH term D_a of ``density_diffusion`` (sphref.diffusion)."""
+        """The delta-SPH term D_a of ``density_filter`` (sphref.diffusion)."""
         nb, ns = hood.nb, hood.n_src
         if self.diffusion == "antuono2010":
             gx, gy = renormalised_density_gradient(nf, hood.x, hood.y, m, rho, nb.start,

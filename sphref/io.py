@@ -13,7 +13,7 @@ from .particles import Fluid
 
 SCENE_FILE = "scene.toml"
 SERIES_FILE = "series.csv"
-CYLINDER_PRESSURE_FILE = "cylinder_pressure.csv"  # long form: t, theta_deg, p
+CYLINDER_PRESSURE_FILE = "cylinder_pressure.csv"  # long form: t, step, theta_deg, p
 CHECKPOINT_FILE = "checkpoint.npz"
 STATUS_FILE = "status.json"
 SNAPSHOT_DIR = "snapshots"

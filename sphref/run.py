@@ -20,6 +20,7 @@ from .timestep import check_fixed_dt, stability_limits
 
 
 SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled| / |F_pairs| differs from 1 by more
+                           # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
 PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
 
 
@@ -41,7 +42,7 @@ class RunResult:
     wall_s: float
     dt_last: float
     clock: dict  # where to continue: runner.run(t_end, result.fluid, result.clock)
-    cylinder_pressure: pd.DataFrame | None = None  # (t, theta_deg, p) of this call's rows
+    cylinder_pressure: pd.DataFrame | None = None  # (t, step, theta_deg, p) of this call's rows
 
 
 def resolved_values(scene, solver: Solver) -> dict:
@@ -146,14 +147,18 @@ class Runner:
                         "cylinder_sampled_over_pairs": ratio,
                         "cylinder_gap_min_over_dx": rep["gap_min_over_dx"],
                         "cylinder_reflections": self.solver.cylinder_reflections})
-            if abs(ratio - 1.0) > SAMPLED_PAIRS_WARN and not self._warned_force:
+            c = self.solver.cyl
+            scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
+            if abs(ratio - 1.0) > SAMPLED_PAIRS_WARN and not self._warned_force and \
+                    math.hypot(rep["fx_pairs"], rep["fy_pairs"]) > scale:
                 self._warned_force = True
                 warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the resultant of the sampled "
                               f"surface pressure is {ratio:.3g} times the pair force on the "
                               f"cylinder (more than {SAMPLED_PAIRS_WARN:.0%} apart): the boundary "
                               f"is not consistent at this resolution; cylinder_fx/fy report the "
                               f"pair force", RuntimeWarning, stacklevel=2)
-            frame = pd.DataFrame({"t": t, "theta_deg": np.degrees(rep["theta"]), "p": rep["p"]})
+            frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
+                                  "p": rep["p"]})
             self._pressure_rows.append(frame)
             self._pressure_all.append(frame)
         return row
@@ -219,7 +224,8 @@ class Runner:
                 new = self.solver.step(fluid, t, dt)
                 step += 1
                 self.check(new, step, t + dt)
-                if self.solver.reinit_every and step % self.solver.reinit_every == 0:
+                if self.solver.density_filter == "reinit" and self.solver.reinit_every and \
+                        step % self.solver.reinit_every == 0:
                     self.solver.reinitialise(new, t + dt)
                 if self.reorder_every and step % self.reorder_every == 0:
                     self.solver.sort_for_locality(new)
@@ -320,6 +326,6 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
                                                       float_format="%.10g")
     path = run_dir / io.CYLINDER_PRESSURE_FILE
     if path.exists():
-        table = pd.read_csv(path)
-        table[table["t"] <= clock["t"] + 1e-12].to_csv(path, index=False, float_format="%.10g")
+        table = pd.read_csv(path)    # by step, as the series: t is stored to 10 digits
+        table[table["step"] <= clock["step"]].to_csv(path, index=False, float_format="%.10g")
     return runner.run(t_end, fluid, clock, progress)

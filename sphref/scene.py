@@ -77,6 +77,8 @@ class Param:
         return value
 
 
+DENSITY_FILTERS = ("auto", "reinit", "none", "molteni2009", "antuono2010")
+
 # Settings every scene accepts (its own defaults may differ: Scene functions pass them on).
 SOLVER_PARAMS = (
     Param("h_over_dx", 1.3, "-", "smoothing length over particle spacing", 1.0, 3.0),
@@ -102,20 +104,22 @@ SOLVER_PARAMS = (
     Param("cfl", 0.25, "-", "acoustic Courant number of the automatic dt", 0.01, 1.0),
     Param("xsph_eps", 0.5, "-", "XSPH coefficient of eq. (52); 0.5 is the paper's form, 0 is off",
           0.0, 1.0),
-    Param("reinit_every", 30, "steps", "density re-initialisation (53) every N steps; 0 = never",
+    Param("reinit_every", 30, "steps", "density_filter = reinit: eq. (53) every N steps; 0 = never",
           0, 100000),
     Param("reinit_kernel", "shepard", "-", "eq. (53) with the plain kernel or the Shepard kernel (17)",
           choices=("plain", "shepard")),
-    Param("density_diffusion", "none", "-",
-          "delta-SPH density diffusion added to eq. (50): none (the paper), molteni2009 or "
-          "antuono2010 (exact for a linear density: use under gravity)",
-          choices=("none", "molteni2009", "antuono2010")),
+    Param("density_filter", "auto", "-",
+          "density treatment beside eq. (50): reinit (eq. 53 every reinit_every steps, the "
+          "paper), molteni2009 or antuono2010 (delta-SPH density diffusion; antuono2010 is "
+          "exact for a linear density, so a resting column stays at rest), none; auto = "
+          "antuono2010 with a cylinder, reinit without", choices=DENSITY_FILTERS),
     Param("delta", 0.1, "-", "delta of the density diffusion, D = delta h c0 sum ...", 0.0, 1.0),
-    Param("shifting", "none", "-", "particle shifting after each step: none or lind2012 "
-          "(Lind et al. 2012, with Taylor-corrected u, v, rho)", choices=("none", "lind2012")),
-    Param("shifting_a", 2.0, "-", "Lind et al. (2012) coefficient A of D = A h |u|max dt", 0.0, 100.0),
-    Param("shifting_region", "fluid", "-", "shifted particles: fluid (all away from a free "
-          "surface) or cylinder (within 8 dx of the cylinder's surface)",
+    Param("shifting", "auto", "-", "particle shifting after each step: none, lind2012 (Lind et "
+          "al. 2012, with Taylor-corrected u, v, rho); auto = lind2012 with a cylinder, none "
+          "without", choices=("auto", "none", "lind2012")),
+    Param("shifting_a", 6.0, "-", "Lind et al. (2012) coefficient A of D = A h |u|max dt", 0.0, 100.0),
+    Param("shifting_region", "cylinder", "-", "shifted particles: cylinder (within 8 dx of the "
+          "cylinder's surface) or fluid (everywhere away from a free surface)",
           choices=("fluid", "cylinder")),
     Param("mirror_pressure", "hydrostatic", "-",
           "pressure of wall mirrors: hydrostatic (default) or copy (the paper's words)",
@@ -132,6 +136,19 @@ SOLVER_PARAMS = (
     Param("series_dt", 0.005, "s", "interval of rows in series.csv", 1e-7, 1e6),
 )
 SOLVER_DEFAULTS = {p.name: p.default for p in SOLVER_PARAMS}
+
+
+def resolve_filters(s: dict, has_cylinder: bool) -> tuple[str, str]:
+    """(density filter, shifting) with ``auto`` resolved: the cylinder's best measured scheme
+    (docs/choices.md) where there is a cylinder, the paper's (eq. 53, no shifting) elsewhere,
+    so that a scene without a cylinder keeps its bits."""
+    density = s.get("density_filter", "reinit")
+    if density == "auto":
+        density = "antuono2010" if has_cylinder else "reinit"
+    shifting = s.get("shifting", "none")
+    if shifting == "auto":
+        shifting = "lind2012" if has_cylinder else "none"
+    return density, shifting
 
 # A cylinder can be placed in any scene that declares these (sphref.cylinder).
 CYLINDER_PARAMS = (

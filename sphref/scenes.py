@@ -9,7 +9,7 @@ from .kernels import make_kernel
 from .lattice import square_lattice
 from .momentum import body_force
 from .particles import Fluid
-from .scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, lattice_mass, scene
+from .scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, resolve_filters, Param, Scene, lattice_mass, scene
 from .timestep import resolve_sound_speed
 from .walls import SLIPS, Wall
 
@@ -46,15 +46,16 @@ def _tank_walls(length: float, slip: str):
 
 
 def _terms(s: dict, walls) -> list[str]:
+    density, shifting = resolve_filters(s, s.get("cylinder", "none") != "none")
     terms = ["continuity (50)", "pressure (51)", "gravity (51)" if s["gravity"] > 0 else None,
              f"XSPH (52) eps={s['xsph_eps']}" if s["xsph_eps"] > 0 else None,
              f"viscosity {s['viscosity']} mu={s['mu']:g} Pa s" if s["viscosity"] != "none" else None,
              f"density re-init (53) {s['reinit_kernel']} every {s['reinit_every']}"
-             if s["reinit_every"] > 0 else None,
-             f"density diffusion {s['density_diffusion']} delta={s['delta']:g}"
-             if s["density_diffusion"] != "none" else None,
-             f"particle shifting {s['shifting']} A={s['shifting_a']:g} ({s['shifting_region']})"
-             if s["shifting"] != "none" else None,
+             if density == "reinit" and s["reinit_every"] > 0 else None,
+             f"density diffusion {density} delta={s['delta']:g}"
+             if density not in ("reinit", "none") else None,
+             f"particle shifting {shifting} A={s['shifting_a']:g} ({s['shifting_region']})"
+             if shifting != "none" else None,
              f"mirror walls ({', '.join(w.name + ':' + w.slip for w in walls)}), "
              f"mirror pressure {s['mirror_pressure']}" if walls else None]
     return [t for t in terms if t]
@@ -150,7 +151,7 @@ def pack_near_cylinder(fluid: Fluid, cyl, walls, kernel, dx: float, reach: float
     from .neighbours import find_neighbours
     from .walls import make_ghosts
     if not cyl.has_virtual:
-        raise ValueError(f"setting cylinder_fill=packed needs virtual particles (cylinder = eq31 "
+        raise ValueError(f"setting cylinder_fill=packed needs virtual particles (cylinder = eq31, marrone2011 "
                          f"or adami2012), not cylinder={cyl.method}; use cylinder_fill=rings")
     x, y = fluid.x.copy(), fluid.y.copy()
     V = fluid.m / fluid.rho
@@ -390,10 +391,18 @@ class StreamRamp:
 
 
 @scene(
-    Param("cylinder", "eq31", "-", "cylinder boundary: eq31 (the paper), adami2012, "
-          "monaghan_kajtar2009", choices=CYLINDER_METHODS[1:]),
+    Param("cylinder", "marrone2011", "-", "cylinder boundary: marrone2011 (default: fixed ghost "
+          "particles, docs/cylinder.md), eq31 (the paper), adami2012, monaghan_kajtar2009",
+          choices=CYLINDER_METHODS[1:]),
+    Param("cylinder_pressure", "balance", "-", "pressure of the virtual particles: balance "
+          "(default here), surface or adami", choices=CYLINDER_PRESSURES),
+    Param("cylinder_fill", "packed", "-", "fluid near the cylinder at t = 0: packed (default "
+          "here), rings or lattice", choices=("rings", "packed", "lattice")),
+    Param("shifting_region", "fluid", "-", "shifted particles: fluid (default here: no free "
+          "surface) or cylinder", choices=("fluid", "cylinder")),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
-                                                    "cylinder_d")],
+                                                    "cylinder_d", "cylinder_pressure",
+                                                    "cylinder_fill")],
     Param("cylinder_d", 0.1, "m", "cylinder diameter D", 1e-4, 100.0),
     Param("d_over_dx", 20, "-", "resolution D / dx", 4, 1000),
     Param("domain_over_d", 8.0, "-", "channel height H and periodic length, in diameters", 3.0, 100.0),
@@ -442,7 +451,7 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
                box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H), depth=0.0,
                u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
                diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl,
-               terms=_terms(s, walls) + _cylinder_term(cs) + [f"body force f0 = {f0:g} m/s^2 "
+               terms=_terms(cs, walls) + _cylinder_term(cs) + [f"body force f0 = {f0:g} m/s^2 "
                                                               f"along x, sin^2 ramp over "
                                                               f"{stream.T:.4g} s"])
     sc.stream = stream
@@ -492,11 +501,11 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
     Param("t_d", 1.0, "s", "pulse duration: the time between the shifted copies of eq. (48)", 0.0, 1e3),
     Param("piston_slip", "free", "-", "generator plate free-slip or no-slip", choices=SLIPS),
     Param("wall_slip", "free", "-", "bottom and far wall free-slip or no-slip", choices=SLIPS),
-    Param("cylinder", "eq31", "-", "cylinder boundary (none: the same flume without it)",
-          choices=CYLINDER_METHODS),
-    Param("cylinder_pressure", "adami", "-",
-          "pressure of the eq31 virtual particles: adami (default here: with surface, particles "
-          "reached the cylinder under gravity at D/dx = 8), surface or balance",
+    Param("cylinder", "marrone2011", "-", "cylinder boundary: marrone2011 (default: fixed ghost "
+          "particles, docs/cylinder.md), eq31 (the paper), adami2012, monaghan_kajtar2009, "
+          "none (the same flume without it)", choices=CYLINDER_METHODS),
+    Param("cylinder_pressure", "balance", "-",
+          "pressure of the virtual particles: balance (default here), adami or surface",
           choices=CYLINDER_PRESSURES),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d", "cylinder_pressure",
@@ -514,7 +523,8 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
           "column's SPH volume, smoothed over h, minus its value at rest) or highest (the "
           "highest particle within dx, plus dx/2)", choices=("volume", "highest")),
     Param("preset", "default", "-", "default (sound-speed rule, automatic dt) or paper "
-          "(P0 = 1e3 Pa, dt = 2e-4 s, inviscid)", choices=("default", "paper")),
+          "(P0 = 1e3 Pa, dt = 2e-4 s, inviscid; eq31 with Adami's pressure, eq. 53, no shifting)",
+          choices=("default", "paper")),
     Param("t_end", 1.8, "s", "end of the run (the crest has passed the cylinder by 1.5 s)",
           0.0, 1e5),
     Param("series_dt", 0.01, "s", "interval of rows in series.csv (and cylinder_pressure.csv)",
@@ -532,15 +542,19 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     0.15 m, half the depth.  The generator is the piston of eq. (48) (``sphref.generator``):
     a moving free-slip (or no-slip) mirror wall, with its corner with the bottom.  With the
     default A_m = 0.2 m/s (A_m / sqrt(g d) = 0.12) the long-wave elevation is d A_m / sqrt(g d)
-    = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s
-    and an inviscid fluid.  Series columns ``eta_<x>`` are the free-surface elevations at the
+    = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s,
+    an inviscid fluid and the paper's method: eq. (31) (with Adami's pressure), eq. (53)
+    every ``reinit_every`` steps, no shifting.  Series columns ``eta_<x>`` are the free-surface elevations at the
     gauges, read as ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
     """
     from .generator import Piston, piston_wall
     if d_over_dx:
         dx = cylinder_d / d_over_dx
     if preset == "paper":
-        s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none"}
+        s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
+             "density_filter": "reinit", "shifting": "none"}
+        if s["cylinder"] != "none":
+            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
     piston = Piston(generator, A_m, eta, n, t_d)
     u_max = max(piston.max_speed(), A_m)
     fluid, c0, P0 = _resting_water((0.0, length), (0.0, depth), depth, dx, s, depth, u_max)
@@ -581,7 +595,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
                domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth), depth=depth,
                u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
                diagnostics=diagnostics, cylinder=cyl,
-               terms=_terms(s, walls) + _cylinder_term(cs)
+               terms=_terms(cs, walls) + _cylinder_term(cs)
                + [f"piston {generator} pulse, eq. (48): A_m = {A_m:g} m/s, eta = {eta:g} 1/s, "
                   f"n = {n}, t_d = {t_d:g} s"])
     sc.piston = piston

@@ -213,7 +213,7 @@ def test_run_directory_has_the_cylinder_outputs_and_resume_keeps_the_bits(tmp_pa
     import pandas as pd
     pa = pd.read_csv(tmp_path / "a" / "cylinder_pressure.csv")
     pb = pd.read_csv(tmp_path / "b" / "cylinder_pressure.csv")
-    assert list(pa.columns) == ["t", "theta_deg", "p"]
+    assert list(pa.columns) == ["t", "step", "theta_deg", "p"]
     assert pa.shape == pb.shape and np.allclose(pa.to_numpy(), pb.to_numpy(), rtol=1e-9)
     ns = ra.series
     for col in ("cylinder_fx", "cylinder_fy", "cylinder_fx_sampled", "cylinder_sampled_over_pairs",

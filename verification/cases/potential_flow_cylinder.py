@@ -35,6 +35,12 @@ METHODS = {
     "marrone2011": {"cylinder": "marrone2011", "cylinder_pressure": "balance"},
     "marrone2011_adami_pressure": {"cylinder": "marrone2011", "cylinder_pressure": "adami"},
 }
+FILTERS = {"cylinder_fill": "packed", "density_filter": "molteni2009", "shifting": "lind2012"}
+METHODS["marrone2011_shift2"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 2.0}
+METHODS["marrone2011_shift6"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0}
+METHODS["m_s10"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 10.0}
+METHODS["m_s6_x0"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "xsph_eps": 0.0}
+METHODS["m_s6_ant"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "density_filter": "antuono2010"}
 RECORDS: dict = {}   # (method, n) -> what the plots need
 
 
