@@ -186,6 +186,41 @@ class Eq31(CylinderBoundary):
         return self.velocities(hood, V, Gu, Gv)
 
 
+class Eq31Extended(Eq31):
+    """Eq. (31) repaired (our variant, docs/cylinder.md): the virtual particles also carry the
+    fluid's tangential velocity sampled at the surface (free slip), their normal velocity grows
+    with depth, v_n,k = c(theta_k) d_k / d_1 (d_1 = dx/2, the first ring), and the condition of
+    eq. (31) is solved with Tikhonov regularisation (lambda = 0.01 sigma_max) instead of the
+    square, ill-conditioned solve.  Pressure by ``cylinder_pressure``.
+    """
+
+    name = "eq31_extended"
+    needs_matrix = False
+    REGULARISATION = 0.01
+
+    def __init__(self, cyl, solver):
+        super().__init__(cyl, solver)
+        c = cyl
+        VW = C._virtual_weights(c, solver.k)                               # V W_ik
+        d = c.theta[:, None] - np.arctan2(c.nyk, c.nxk)[None, :]           # theta_i - theta_k
+        self.VW_tn = VW * np.sin(d)                                       # t_k . n_i
+        self.grow = c.depth / (0.5 * c.dx)
+        A = C._interpolation_columns(c, VW * np.cos(d) * self.grow[None, :])
+        U_, sv, Vt = np.linalg.svd(A)
+        lam = self.REGULARISATION * sv[0]
+        self.solve = (Vt.T * (sv / (sv * sv + lam * lam))) @ U_.T           # A^+ regularised
+
+    def velocities(self, hood, V, u, v):
+        c, s = self.cyl, hood.at_surface
+        us, vs = C.sample_fields(c.xs, c.ys, hood.x, hood.y, V, np.stack((u, v)), s.start,
+                                 s.index, hood.n_src, self.sol.k, self.sol.box)
+        ut = c.interpolate(-us * c.ny + vs * c.nx)                         # u_t at theta_k
+        sn, _ = C.fluid_normal_sums(c.xs, c.ys, c.nx, c.ny, hood.x, hood.y, V, u, v,
+                                    s.start, s.index, hood.n_src, self.sol.k, self.sol.box)
+        vn = c.interpolate(self.solve @ (-sn - self.VW_tn @ ut)) * self.grow
+        return vn * c.nxk - ut * c.nyk, vn * c.nyk + ut * c.nxk
+
+
 class Adami2012(CylinderBoundary):
     """Adami, Hu & Adams (2012): fixed dummy particles with extrapolated pressure (eq. 27), at
     rest in the continuity equation and, viscous, -v~ (eqs. 22-23) in the shear term."""
@@ -282,7 +317,8 @@ class Marrone2011(CylinderBoundary):
         return self.reflect(G_m, H_m)
 
 
-BOUNDARIES = {b.name: b for b in (Eq31, Adami2012, MonaghanKajtar2009, Marrone2011)}
+BOUNDARIES = {b.name: b for b in (Eq31, Eq31Extended, Adami2012, MonaghanKajtar2009,
+                                  Marrone2011)}
 METHODS = ("none", *BOUNDARIES)
 
 

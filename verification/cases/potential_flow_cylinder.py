@@ -30,6 +30,7 @@ METHODS = {
     "eq31": {"cylinder": "eq31", "cylinder_pressure": "surface"},
     "eq31_adami_pressure": {"cylinder": "eq31", "cylinder_pressure": "adami"},
     "eq31_balance": {"cylinder": "eq31", "cylinder_pressure": "balance"},
+    "eq31_extended": {"cylinder": "eq31_extended", "cylinder_pressure": "balance"},
     "adami2012": {"cylinder": "adami2012"},
     "monaghan_kajtar2009": {"cylinder": "monaghan_kajtar2009"},
     "marrone2011": {"cylinder": "marrone2011", "cylinder_pressure": "balance"},
@@ -38,6 +39,7 @@ METHODS = {
 FILTERS = {"cylinder_fill": "packed", "density_filter": "molteni2009", "shifting": "lind2012"}
 METHODS["marrone2011_shift2"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 2.0}
 METHODS["marrone2011_shift6"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0}
+METHODS["eq31_extended_shift6"] = {**METHODS["eq31_extended"], **FILTERS, "shifting_a": 6.0}
 METHODS["m_s10"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 10.0}
 METHODS["m_s6_x0"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "xsph_eps": 0.0}
 METHODS["m_s6_ant"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "density_filter": "antuono2010"}
