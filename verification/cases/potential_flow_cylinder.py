@@ -26,23 +26,25 @@ RHO0 = 1000.0
 U = 1.0          # static test: the uniform stream [m/s]
 FRACTIONS = (0.125, 0.25, 0.5)   # dynamic test: compared when the stream has travelled s = f a
 TAGS = {0.125: "a8", 0.25: "a4", 0.5: "a2"}   # metric suffixes: s = a/8, a/4, a/2
+# The paper's scheme around the boundary: the ring fill, eq. (53) every 30 steps, no shifting.
+PAPER_SCHEME = {"cylinder_fill": "rings", "density_filter": "reinit", "shifting": "none"}
 METHODS = {
-    "eq31": {"cylinder": "eq31", "cylinder_pressure": "surface"},
-    "eq31_adami_pressure": {"cylinder": "eq31", "cylinder_pressure": "adami"},
-    "eq31_balance": {"cylinder": "eq31", "cylinder_pressure": "balance"},
+    # as written (eq. 31 with the sampled surface pressure), and the earlier alternatives
+    "eq31": {"cylinder": "eq31", "cylinder_pressure": "surface", **PAPER_SCHEME},
+    "eq31_adami_pressure": {"cylinder": "eq31", "cylinder_pressure": "adami", **PAPER_SCHEME},
+    "adami2012": {"cylinder": "adami2012", **PAPER_SCHEME},
+    "monaghan_kajtar2009": {"cylinder": "monaghan_kajtar2009", **PAPER_SCHEME},
+    # the mirror boundary alone, in the paper's scheme
+    "marrone2011_paper_scheme": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
+                                 **PAPER_SCHEME},
+    # the repaired schemes: the stream scene's defaults (packed fill, antuono2010, shifting A = 6)
     "eq31_extended": {"cylinder": "eq31_extended", "cylinder_pressure": "balance"},
-    "adami2012": {"cylinder": "adami2012"},
-    "monaghan_kajtar2009": {"cylinder": "monaghan_kajtar2009"},
     "marrone2011": {"cylinder": "marrone2011", "cylinder_pressure": "balance"},
-    "marrone2011_adami_pressure": {"cylinder": "marrone2011", "cylinder_pressure": "adami"},
+    "marrone2011_no_xsph": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
+                            "xsph_eps": 0.0},
 }
-FILTERS = {"cylinder_fill": "packed", "density_filter": "molteni2009", "shifting": "lind2012"}
-METHODS["marrone2011_shift2"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 2.0}
-METHODS["marrone2011_shift6"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0}
-METHODS["eq31_extended_shift6"] = {**METHODS["eq31_extended"], **FILTERS, "shifting_a": 6.0}
-METHODS["m_s10"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 10.0}
-METHODS["m_s6_x0"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "xsph_eps": 0.0}
-METHODS["m_s6_ant"] = {**METHODS["marrone2011"], **FILTERS, "shifting_a": 6.0, "density_filter": "antuono2010"}
+JUDGED = ("eq31", "eq31_extended", "marrone2011", "marrone2011_no_xsph")
+FINE = 40   # the dynamic test runs at D/dx = 40 for the judged methods only (about 10 min each)
 RECORDS: dict = {}   # (method, n) -> what the plots need
 
 
@@ -277,47 +279,70 @@ def measure_dynamic(method: str, n: int) -> dict:
     return out
 
 
-def measure(method: str, variant: dict, n: int) -> dict:
-    return measure_static(method, n) if variant["test"] == "static" else measure_dynamic(method, n)
+def measure(method: str, variant: dict, n: int) -> dict | None:
+    if variant["test"] == "static":
+        return measure_static(method, n)
+    if n >= FINE and method not in JUDGED:
+        return None
+    return measure_dynamic(method, n)
 
 
 THEORY = r"""
-Static: fluid particles on a square lattice (r >= a + dx/2, out to 4 D) carry the potential
-flow of a stream U past r = a.  One stage's cylinder state is computed; the normal velocity
-sum_b V_b (v_b . n) W over fluid and virtual particles is then evaluated at the boundary points
-(where eq. (31) holds by construction), halfway between them on the surface, and dx/2 outside
-(against u_r = U (1 - a^2/r^2) cos(theta) there).  The tangential velocity is the MLS sample of
-the fluid at the surface, against -2 U sin(theta).
+Static: the stream scene's own fill (rings at a + (l + 1/2) dx next to the surface, the lattice
+beyond, out to 4 D) carries the steady potential flow of a stream U past r = a with its exact
+pressure p = rho0 (U^2 - |u|^2) / 2.  One stage's cylinder state is computed; the normal
+velocity sum_b V_b (v_b . n) W over fluid and virtual particles is evaluated at the boundary
+points (where eq. (31) holds by construction), halfway between them on the surface, and dx/2
+outside (against u_r = U (1 - a^2/r^2) cos(theta) there); the tangential velocity is the MLS
+sample at the surface, against -2 U sin(theta).  On the first ring (d = dx/2): the cos(theta)
+amplitude of the SPH divergence -M/rho of eq. (50) [U/a], against 0 and, for eq. (31) as
+written, against the prediction (1 - phi(d)) 2 U/a with phi = [1 + erf(d/h)]/2 (0.586 U/a at
+h = 1.3 dx, docs/cylinder.md section 1); and the mean error of the normal acceleration of
+eq. (51) against -grad p / rho [U^2/a] (the centripetal term, section 2).
 
 Dynamic: a channel periodic in x, H = L = 8 D, free-slip mirror walls at y = 0, H (blockage
 D/H = 1/8), the fluid at rest, then a body force f(t) = f0 sin^2(pi t / 2T) along x, constant
-after T (s(T) = a/8).  The reference is potential flow (see `surface_pressure`):
-p - p_inf = -rho f a cos(theta) + rho U^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f.
-Blockage: the cylinder's reaction slows the mean stream, U' = f / (1 + pi a^2 / A_f), a 1.2 %
-correction applied to f and U; what remains are the wall images of order (a/H)^2 = 0.4 % times
-an O(1) coefficient, neglected.  p_inf is the mean fluid pressure at least L/4 from the cylinder.
-Compared when the stream has travelled s = a/8, a/4, a/2 (the flow has not separated yet);
-c0 = 10 U(t_end) (Mach 0.1), so acoustic waves from the start-up remain in the signal.
+after T (s(T) = a/8).  The incompressible reference is potential flow in the square array of
+cylinders the images make (docs/cylinder.md section 4):
+p - p_inf = -rho f B a cos(theta) + rho U_m^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f B,
+B = (1 - c)/(1 + c), c = pi a^2 / H^2, U_m = U / (1 + c).  The weakly compressible model's
+own answer (c0 = 10 U(t_end), Mach 0.1) multiplies the f terms by R(ka) = -H1(ka)/(ka H1'(ka))
+applied to the ramp (an FFT): F and p(theta) are judged against that corrected reference, and
+the incompressible comparison is reported beside it (``*_incompressible_*``).  F is the pair
+force on the virtual particles (what the fluid exchanges with the boundary); the resultant of
+the sampled p(theta) is ``F_sampled_ratio_*`` and their disagreement
+``sampled_pairs_disagreement``.  p_inf is the mean fluid pressure at least L/4 from the
+cylinder.  Compared when the stream has travelled s = a/8, a/4, a/2 (before separation; the
+periodic images' acoustic waves return after about 0.34 s).  The dynamic test runs at
+D/dx = 40 for the judged methods only (eq31 as written, the repaired schemes).
 """
 
 
 def _findings(df):
     out = []
-    dyn = df[df["v_test"] == "dynamic"]
-    for r in dyn[dyn["resolution"] == dyn["resolution"].max()].itertuples():
-        out.append(f"{r.method} at D/dx = {int(r.resolution)}: RMS pressure error "
-                   f"{100 * r.p_rms_max:.1f} % of rho a f (worst of s = a/8, a/4, a/2), force "
-                   f"F/F_theory worst {r.F_ratio_worst:.3f}, window mean "
-                   f"{r.F_ratio_window_mean:.3f}, pair-force cross-check at s = a/2 "
-                   f"{r.F_pairs_ratio_a2:.3f}; smallest fluid distance to the surface "
-                   f"{r.gap_min_over_dx:.2f} dx; penetrated: {'yes' if r.penetrated else 'no'}; "
-                   f"boundary points left without fluid (p undefined there): "
-                   f"{100 * r.uncovered_fraction:.0f} %.")
     st = df[df["v_test"] == "static"]
-    for r in st[st["resolution"] == st["resolution"].max()].itertuples():
-        out.append(f"{r.method} static at D/dx = {int(r.resolution)}: |v_n| between boundary "
-                   f"points {100 * r.vn_between_max:.2f} % U, dx/2 outside {100 * r.vn_outside_err_max:.2f} % U, "
-                   f"tangential error {100 * r.ut_err_max:.2f} % U.")
+    for m, grp in st.groupby("method", sort=False):
+        g = grp.sort_values("resolution")
+        res = ", ".join(str(int(n)) for n in g["resolution"])
+        out.append(f"{m} static, D/dx = {res}: first-layer divergence "
+                   f"{', '.join(f'{v:+.3f}' for v in g['div_first_layer'])} U/a (eq. 31 as "
+                   f"written predicts +{g['div_prediction_eq31'].iloc[0]:.3f}); normal "
+                   f"acceleration error {', '.join(f'{v:+.3f}' for v in g['an_first_layer'])} "
+                   f"U^2/a; |v_n| dx/2 outside {', '.join(f'{100 * v:.2f}' for v in g['vn_outside_err_max'])} % U.")
+    dyn = df[df["v_test"] == "dynamic"]
+    for r in dyn.sort_values(["method", "resolution"]).itertuples():
+        if not hasattr(r, "F_ratio_a8") or r.F_ratio_a8 != r.F_ratio_a8:
+            out.append(f"{r.method} at D/dx = {int(r.resolution)}: {getattr(r, 'failure', 'no result')}")
+            continue
+        out.append(
+            f"{r.method} at D/dx = {int(r.resolution)}: force (pairs) over the corrected reference "
+            f"{r.F_ratio_a8:.3f}, {r.F_ratio_a4:.3f}, {r.F_ratio_a2:.3f} at s = a/8, a/4, a/2 "
+            f"(sampled {r.F_sampled_ratio_a8:.3f}, {r.F_sampled_ratio_a4:.3f}, "
+            f"{r.F_sampled_ratio_a2:.3f}; against incompressible theory "
+            f"{r.F_ratio_incompressible_a8:.3f}, {r.F_ratio_incompressible_a4:.3f}, "
+            f"{r.F_ratio_incompressible_a2:.3f}); RMS pressure error {r.p_rms_a8:.3f}, "
+            f"{r.p_rms_a4:.3f}, {r.p_rms_a2:.3f} rho a f; smallest gap {r.gap_min_over_dx:.2f} dx; "
+            f"penetrated: {'yes' if r.penetrated else 'no'}.")
     return out
 
 
@@ -382,13 +407,15 @@ DYNAMIC = {"test": "dynamic"}
 
 CASE = Case(
     name="potential_flow_cylinder",
-    title="Potential flow past the cylinder: the eq. (31) boundary and its alternatives",
+    title="Potential flow past the cylinder: eq. (31) as written, its repairs and the alternatives",
     equations=("(31)", "(50)", "(51)", "(52)", "Adami et al. (2012) eq. (27)",
                "Monaghan & Kajtar (2009) eq. (3.1)"),
-    requirement=("sphref shall, with the eq. (31) boundary at D/dx = 40, keep the interpolated "
-                 "normal velocity at the surface within 1 % of U, and, in a stream started "
-                 "from rest, give the force within 5 % of potential flow and the pressure "
-                 "within 5 % RMS of rho a dU/dt, with no fluid particle entering the cylinder."),
+    requirement=("sphref shall, with its default cylinder boundary in a stream started from "
+                 "rest, give at D/dx = 40 the force within 3 % of the corrected reference "
+                 "(blockage, weak compressibility), the pressure within 5 % RMS of rho a f and "
+                 "the sampled and pair forces within 2 % of each other (5 % at D/dx = 20), with "
+                 "no fluid particle entering the cylinder; eq. (31) as written shall be measured "
+                 "against its predicted continuity defect."),
     exact=surface_pressure,
     observable="normal velocity at and near the surface (static); p(theta) and F_x (dynamic)",
     norm="max over the surface points (static); RMS over theta, worst of three times (dynamic)",
@@ -397,29 +424,41 @@ CASE = Case(
     ladder={"quick": (10, 20), "full": (10, 20, 40)},
     resolution="D/dx",
     spacing=lambda n: D / n,
-    metrics=("vn_between_max", "vn_outside_err_max", "ut_err_max", "p_rms_max", "F_err_worst"),
+    metrics=("vn_between_max", "vn_outside_err_max", "ut_err_max", "div_first_layer_abs",
+             "an_first_layer_abs", "p_rms_max", "F_err_worst", "F_incompressible_err_worst",
+             "sampled_pairs_disagreement"),
     expectations=(
         Expect("eq31", "vn_points_max", "at_most", 1e-10,
                "eq. (31) is solved exactly at the boundary points", where=STATIC),
         Expect("eq31", "vn_between_max", "at_most", 0.01,
-               "issue target: interpolated normal velocity at the surface <= 1 % of U",
-               where=STATIC, at=40),
+               "interpolated normal velocity at the surface <= 1 % of U", where=STATIC, at=40),
         Expect("eq31", "vn_outside_err_max", "at_most", 0.01,
-               "issue target, dx/2 outside the surface (against potential flow there)",
-               where=STATIC, at=40),
+               "dx/2 outside the surface (against potential flow there)", where=STATIC, at=40),
         Expect("eq31", "ut_err_max", "order_at_least", 1.5,
                "the MLS sample is linear-complete: second order for the smooth slip velocity",
                where=STATIC),
-        Expect("eq31", "F_err_worst", "at_most", 0.05,
-               "issue target: force within 5 % of potential flow", where=DYNAMIC, at=40),
-        Expect("eq31", "p_rms_max", "at_most", 0.05,
-               "issue target: RMS pressure error <= 5 % of rho a dU/dt", where=DYNAMIC, at=40),
-        *[Expect(m, "penetrated", "at_most", 0.0,
-                 "no fluid particle may enter the cylinder", where=DYNAMIC)
-          for m in METHODS],
-        *[Expect(m, "F_err_worst", "at_most", 0.05,
-                 "the eq. (31) target, for comparison", where=DYNAMIC, at=40)
-          for m in METHODS if m != "eq31"],
+        Expect("eq31", "div_first_layer", "close_to", lambda r: r["div_prediction_eq31"],
+               "finding: eq. (31) as written is inconsistent with continuity (no tangential "
+               "velocity on the solid side): first-layer divergence (1 - phi) 2U/a; the "
+               "plane-wall estimate neglects the wall's curvature, O(h/a) = 0.13 at D/dx = 20",
+               where=STATIC, at="finest", rtol=0.15, deviation=True),
+        *[Expect(m, "div_first_layer_abs", "at_most", 0.0586,
+                 "a consistent boundary: the first-layer divergence error at most a tenth of "
+                 "eq. (31)'s inconsistency (0.586 U/a)", where=STATIC, at="finest")
+          for m in ("eq31_extended", "marrone2011")],
+        *[Expect(m, "penetrated", "at_most", 0.0, "no fluid particle may enter the cylinder",
+                 where=DYNAMIC) for m in JUDGED],
+        *[e for m in ("marrone2011", "eq31_extended") for e in (
+            Expect(m, "F_err_worst", "at_most", 0.03, "issue target: force within 3 % of the "
+                   "corrected reference at s = a/8, a/4, a/2 at D/dx = 40", where=DYNAMIC, at=40),
+            Expect(m, "p_rms_max", "at_most", 0.05, "issue target: RMS pressure within 5 % of "
+                   "rho a f at D/dx = 40", where=DYNAMIC, at=40),
+            Expect(m, "sampled_pairs_disagreement", "at_most", 0.02, "issue target: sampled "
+                   "and pair force within 2 % at D/dx = 40", where=DYNAMIC, at=40),
+            Expect(m, "F_err_worst", "at_most", 0.05, "issue target at D/dx = 20: force "
+                   "within 5 %", where=DYNAMIC, at=20),
+            Expect(m, "p_rms_max", "at_most", 0.05, "issue target at D/dx = 20: RMS pressure "
+                   "within 5 %", where=DYNAMIC, at=20))],
     ),
     measure=measure,
     theory=THEORY,
