@@ -68,8 +68,12 @@ def cmd_plot(args) -> int:
 
 
 def cmd_resume(args) -> int:
-    from .run import resume
-    res = resume(Path(args.dir), args.t_end, progress=not args.quiet)
+    from .run import RunComplete, resume
+    try:
+        res = resume(Path(args.dir), args.t_end, progress=not args.quiet)
+    except RunComplete as done:
+        print(f"sphref: {done}")
+        return 0
     print(f"sphref: resumed run finished t = {res.t:.4g} s, step {res.step}")
     return 0
 

@@ -16,6 +16,7 @@ SERIES_FILE = "series.csv"
 CYLINDER_PRESSURE_FILE = "cylinder_pressure.csv"  # long form: t, step, theta_deg, p
 CHECKPOINT_FILE = "checkpoint.npz"
 STATUS_FILE = "status.json"
+MARKER_FILE = ".sphref-run"   # written first into every run directory
 SNAPSHOT_DIR = "snapshots"
 
 
@@ -84,3 +85,34 @@ def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
 def write_status(run_dir: Path, **status) -> None:
     (Path(run_dir) / STATUS_FILE).write_text(json.dumps(status, indent=1, default=str))
 
+
+def read_status(run_dir: Path) -> dict:
+    path = Path(run_dir) / STATUS_FILE
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def write_marker(run_dir: Path) -> None:
+    (Path(run_dir) / MARKER_FILE).write_text("sphref run directory\n")
+
+
+def is_run_directory(path: Path) -> bool:
+    """A directory sphref made: its marker, or (older runs) scene.toml beside status.json."""
+    p = Path(path)
+    return (p / MARKER_FILE).is_file() or ((p / SCENE_FILE).is_file() and (p / STATUS_FILE).is_file())
+
+
+def check_replaceable(path: Path) -> None:
+    """Refuse to replace anything but a sphref run directory: never the working directory, one
+    of its parents or the home directory, whatever it holds."""
+    p = Path(path).resolve()
+    cwd, home = Path.cwd().resolve(), Path.home().resolve()
+    if p == cwd or p in cwd.parents or p == home or p == Path(p.anchor):
+        raise FileExistsError(f"--out {path} is the working directory, one of its parents or the "
+                              f"home directory: --force never replaces it")
+    if not is_run_directory(p):
+        raise FileExistsError(f"--out {path} holds files but is not a sphref run directory (no "
+                              f"{MARKER_FILE}, scene.toml or status.json): --force only replaces "
+                              f"a run directory; nothing was changed")

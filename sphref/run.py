@@ -33,6 +33,10 @@ class InstabilityError(RuntimeError):
         self.series, self.cylinder_pressure = None, None   # filled in by Runner.run
 
 
+class RunComplete(Exception):
+    """resume was asked for a time the run has already reached: nothing to do."""
+
+
 @dataclass
 class RunResult:
     fluid: Fluid
@@ -258,16 +262,26 @@ class Runner:
 
     # -- run directory -----------------------------------------------------------------------
     def start(self, force: bool = False) -> None:
-        """Create the run directory (refusing one that holds a run unless forced)."""
+        """Create the run directory; refuse one that holds anything unless ``force`` and it is
+        recognisably a sphref run directory (``io.is_run_directory``), which is then moved
+        aside and removed only once the new run directory has been written."""
         d = self.run_dir
+        old = None
+        if d.exists() and not d.is_dir():
+            raise FileExistsError(f"--out {d} is a file, not a directory")
         if d.exists() and any(d.iterdir()):
             if not force:
-                raise FileExistsError(f"run directory {d} already holds a run; choose another "
-                                      f"--out or pass --force to overwrite it")
-            shutil.rmtree(d)
+                raise FileExistsError(f"run directory {d} already holds files; choose another "
+                                      f"--out or pass --force to replace a sphref run there")
+            io.check_replaceable(d)
+            old = d.with_name(f"{d.name}.replaced-{time.strftime('%Y%m%d-%H%M%S')}")
+            d.rename(old)
         d.mkdir(parents=True, exist_ok=True)
+        io.write_marker(d)
         io.write_scene(d, self.scene, resolved_values(self.scene, self.solver))
         io.write_status(d, state="running")
+        if old is not None:
+            shutil.rmtree(old)
 
     def append_series(self, rows: list) -> None:
         if not rows:
@@ -318,6 +332,15 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
     doc = io.read_scene(run_dir)
     scene = build_scene(doc["scene"]["name"], doc["parameters"])
     fluid, clock = io.read_checkpoint(run_dir / io.CHECKPOINT_FILE)
+    t_end = scene.t_end if t_end is None else float(t_end)
+    if not math.isfinite(t_end):
+        raise ValueError(f"resume --t-end {t_end!r} must be a finite time [s]")
+    if t_end < min(float(clock["t"]), scene.t_end) - 1e-12:
+        raise ValueError(f"resume --t-end {t_end:g} s is before the checkpoint of {run_dir} "
+                         f"(t = {clock['t']:.6g} s); nothing was changed")
+    if t_end <= float(clock["t"]) + 1e-12:
+        raise RunComplete(f"the run in {run_dir} is complete at t = {clock['t']:.6g} s; "
+                          f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
     # drop series rows written after the checkpoint: the resumed run writes them again
     series = runner.read_series()

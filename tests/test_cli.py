@@ -44,7 +44,7 @@ def test_run_writes_outputs_and_refuses_to_overwrite(capsys, tmp_path):
     snap = np.load(out / "snapshots" / "snap_00000.npz")
     assert {"x", "y", "u", "v", "rho", "p", "m", "pid"} <= set(snap.files)
     code, _, err = run_cli(capsys, *args)
-    assert code == 2 and "already holds a run" in err and "--force" in err
+    assert code == 2 and "already holds files" in err and "--force" in err
     code, _, _ = run_cli(capsys, *args, "--force")
     assert code == 0
     code, stdout, _ = run_cli(capsys, "resume", str(out), "--t-end", "0.03", "--quiet")

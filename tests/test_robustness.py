@@ -1,0 +1,97 @@
+"""Nothing a user has is lost: --force replaces only a sphref run directory, resume refuses a
+bad end time and leaves a finished run as it is (issue 15, first items)."""
+import hashlib
+import os
+from pathlib import Path
+
+import pytest
+
+from sphref import cli
+
+RUN = ("run", "dam_break", "--set", "dx=0.0146", "--t-end", "0.01", "--quiet", "--no-plots")
+
+
+def tree_hash(root: Path) -> str:
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*")):
+        h.update(str(p.relative_to(root)).encode())
+        if p.is_file():
+            h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+def run_cli(capsys, *argv):
+    code = cli.main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.fixture()
+def run_dir(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run_cli(capsys, *RUN, "--out", str(out))[0] == 0
+    return out
+
+
+def test_force_refuses_a_folder_that_is_not_a_run(tmp_path, capsys):
+    mine = tmp_path / "thesis"
+    mine.mkdir()
+    (mine / "chapter1.tex").write_text("years of work")
+    before = tree_hash(tmp_path)
+    code, _, err = run_cli(capsys, *RUN, "--out", str(mine), "--force")
+    assert code == 2 and "not a sphref run directory" in err and str(mine) in err
+    assert tree_hash(tmp_path) == before
+
+
+@pytest.mark.parametrize("where", [".", "..", "~"])
+def test_force_never_replaces_the_working_or_home_directory(tmp_path, capsys, monkeypatch, where):
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    (work / "keep.txt").write_text("x")
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("HOME", str(work))
+    target = str(work) if where == "~" else where
+    (Path(target) / "scene.toml").write_text("")   # even looking like a run does not help
+    (Path(target) / "status.json").write_text("{}")
+    before = tree_hash(tmp_path)
+    code, _, err = run_cli(capsys, *RUN, "--out", target, "--force")
+    assert code == 2 and "--force never replaces it" in err
+    assert tree_hash(tmp_path) == before
+
+
+def test_force_replaces_a_run_and_leaves_nothing_aside(run_dir, capsys):
+    (run_dir / "stale.txt").write_text("old")
+    code, _, _ = run_cli(capsys, *RUN, "--out", str(run_dir), "--force")
+    assert code == 0 and not (run_dir / "stale.txt").exists()
+    assert (run_dir / ".sphref-run").exists()
+    assert [p.name for p in run_dir.parent.iterdir()] == [run_dir.name]
+
+
+def test_out_that_is_a_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("data")
+    code, _, err = run_cli(capsys, *RUN, "--out", str(f), "--force")
+    assert code == 2 and "is a file" in err and f.read_text() == "data"
+
+
+@pytest.mark.parametrize("t_end,code,needle", [
+    ("nan", 2, "must be a finite time"),
+    ("inf", 2, "must be a finite time"),
+    ("0.001", 2, "before the checkpoint"),
+    ("0.01", 0, "is complete"),
+])
+def test_resume_end_time_is_checked_and_a_finished_run_is_left_alone(run_dir, capsys, t_end,
+                                                                        code, needle):
+    before = tree_hash(run_dir)
+    got, out, err = run_cli(capsys, "resume", str(run_dir), "--t-end", t_end, "--quiet")
+    assert got == code and needle in out + err
+    assert tree_hash(run_dir) == before
+
+
+def test_resume_without_t_end_of_a_finished_run_changes_nothing(run_dir, capsys):
+    before = tree_hash(run_dir)
+    for _ in range(2):
+        code, out, _ = run_cli(capsys, "resume", str(run_dir), "--quiet")
+        assert code == 0 and "is complete" in out
+    assert tree_hash(run_dir) == before
+    assert os.path.exists(run_dir / "series.csv")
