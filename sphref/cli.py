@@ -21,9 +21,26 @@ def parse_sets(items) -> dict:
 
 
 def read_config(path) -> dict:
-    """A TOML file of parameters: top-level keys, or a [parameters] table."""
-    doc = tomllib.loads(Path(path).read_text())
-    return dict(doc.get("parameters", doc))
+    """A TOML file of parameters: top-level keys, or a [parameters] table (a run directory's
+    scene.toml, whose other tables describe the run and are not read back)."""
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"--config {p} is a directory, not a TOML file")
+    try:
+        doc = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"--config {p}: not valid TOML: {err}") from None
+    if "parameters" in doc:
+        params = doc["parameters"]
+        if not isinstance(params, dict):
+            raise ValueError(f"--config {p}: 'parameters' must be a table ([parameters]), "
+                             f"not {type(params).__name__}")
+        return dict(params)
+    tables = [k for k, v in doc.items() if isinstance(v, dict)]
+    if tables:
+        raise ValueError(f"--config {p}: table [{tables[0]}] is not read; put the settings at "
+                         f"the top level or in a [parameters] table")
+    return dict(doc)
 
 
 def cmd_scenes(args) -> int:
@@ -61,8 +78,18 @@ def cmd_run(args) -> int:
 
 
 def cmd_plot(args) -> int:
+    from . import io
     from .plots import plot_run
-    for path in plot_run(Path(args.dir)):
+    d = Path(args.dir)
+    if not d.is_dir():
+        raise FileNotFoundError(f"sphref plot: {d} is not a directory")
+    if not io.is_run_directory(d):
+        raise FileNotFoundError(f"sphref plot: {d} is not a sphref run directory (no "
+                                f"{io.MARKER_FILE}, scene.toml or status.json)")
+    paths = plot_run(d)
+    if not paths:
+        raise FileNotFoundError(f"sphref plot: {d} holds no series or snapshot to plot yet")
+    for path in paths:
         print(f"sphref: wrote {path}")
     return 0
 

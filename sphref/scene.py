@@ -42,6 +42,9 @@ class Param:
     def coerce(self, value):
         """Convert ``value`` (a string from the CLI, or a TOML value) and check it."""
         d = self.default
+        if isinstance(value, bool) and not isinstance(d, bool):
+            raise ValueError(f"setting {self.name}={value!r} is a boolean; allowed: "
+                             f"{self.allowed()} [{self.unit}]")
         try:
             if isinstance(d, bool):
                 if isinstance(value, str):
@@ -53,7 +56,7 @@ class Param:
                     value = bool(value)
             elif isinstance(d, int) and not isinstance(d, bool):
                 fv = float(value)
-                if fv != int(fv):
+                if not math.isfinite(fv) or fv != int(fv):
                     raise ValueError
                 value = int(fv)
             elif isinstance(d, float):
@@ -62,6 +65,9 @@ class Param:
                 if isinstance(value, str):
                     value = [float(v) for v in value.split(",") if v.strip()]
                 value = tuple(float(v) for v in value)
+                if not all(math.isfinite(v) and (self.lo is None or v >= self.lo) and
+                           (self.hi is None or v <= self.hi) for v in value):
+                    raise ValueError
             else:
                 value = str(value)
         except (TypeError, ValueError):

@@ -96,6 +96,14 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None)
             raise ValueError(f"settings cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}: "
                              f"the gap {gap:g} m to the wall '{w.name}' must be at least one "
                              f"support radius ({kernel.support:g} m)")
+    reach = a + kernel.support
+    if fluid.n and (xc - reach < fluid.x.min() - 0.5 * dx or xc + reach > fluid.x.max() + 0.5 * dx
+                    or yc - reach < fluid.y.min() - 0.5 * dx or yc + reach > fluid.y.max() + 0.5 * dx):
+        raise ValueError(
+            f"settings cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}: the cylinder and "
+            f"one support radius around it must lie inside the water, x in "
+            f"[{fluid.x.min() + reach:.4g}, {fluid.x.max() - reach:.4g}] m and y in "
+            f"[{fluid.y.min() + reach:.4g}, {fluid.y.max() - reach:.4g}] m for its centre")
     cyl = make_cylinder(method, xc, yc, d, dx, kernel, s["cylinder_layers"],
                         s["cylinder_pressure"], s["cylinder_sampling"], s["cylinder_mk_strength"],
                         viscous=s["viscosity"] != "none")
@@ -518,7 +526,8 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
     Param("cylinder_x", 1.5, "m", "distance of the cylinder's centre from the plate at rest",
           0.0, 100.0),
     Param("cylinder_gap", 0.05, "m", "gap between the cylinder and the bottom", 0.0, 10.0),
-    Param("gauges", GAUGES, "m", "wave gauges: x positions of the free-surface elevation records"),
+    Param("gauges", GAUGES, "m", "wave gauges: x positions of the free-surface elevation records",
+          0.0, 1e3),
     Param("gauge_method", "volume", "-", "how a gauge reads the surface: volume (the water "
           "column's SPH volume, smoothed over h, minus its value at rest) or highest (the "
           "highest particle within dx, plus dx/2)", choices=("volume", "highest")),

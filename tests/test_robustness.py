@@ -95,3 +95,55 @@ def test_resume_without_t_end_of_a_finished_run_changes_nothing(run_dir, capsys)
         assert code == 0 and "is complete" in out
     assert tree_hash(run_dir) == before
     assert os.path.exists(run_dir / "series.csv")
+
+
+@pytest.mark.parametrize("sets,needle", [
+    (("cylinder=eq31", "cylinder_x=0.3", "cylinder_y=2.0", "cylinder_d=0.1"), "inside the water"),
+    (("cylinder=marrone2011", "cylinder_x=-1", "cylinder_y=0.2", "cylinder_d=0.1"), "cylinder_x=-1"),
+    (("reorder_every=inf",), "reorder_every"),
+])
+def test_bad_geometry_and_values_name_the_setting(tmp_path, capsys, sets, needle):
+    argv = ["run", "hydrostatic_column", "--set", "depth=0.6", "--set", "width=0.6",
+            "--set", "dx=0.02", "--t-end", "0.01", "--out", str(tmp_path / "r"), "--quiet"]
+    for s in sets:
+        argv += ["--set", s]
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and needle in err and not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("dx = true\n", "dx=True is a boolean"),
+    ("parameters = 3\n", "'parameters' must be a table"),
+    ("[other]\ndx = 0.02\n", "table [other] is not read"),
+    ("dx = = 1\n", "not valid TOML"),
+])
+def test_bad_config_files_are_refused_with_the_file_named(tmp_path, capsys, text, needle):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text)
+    code, _, err = run_cli(capsys, "run", "dam_break", "--config", str(cfg), "--out",
+                           str(tmp_path / "r"), "--quiet")
+    assert code == 2 and needle in err
+    assert str(cfg) in err or "boolean" in err
+
+
+def test_config_that_is_a_directory(tmp_path, capsys):
+    code, _, err = run_cli(capsys, "run", "dam_break", "--config", str(tmp_path), "--quiet",
+                           "--out", str(tmp_path / "r"))
+    assert code == 2 and "is a directory" in err
+
+
+@pytest.mark.parametrize("make", ["missing", "empty", "other"])
+def test_plot_refuses_what_is_not_a_run(tmp_path, capsys, make):
+    d = tmp_path / "d"
+    if make != "missing":
+        d.mkdir()
+    if make == "other":
+        (d / "notes.txt").write_text("x")
+    code, _, err = run_cli(capsys, "plot", str(d))
+    assert code == 2 and str(d) in err
+
+
+def test_gauges_must_be_finite_and_in_range(capsys, tmp_path):
+    code, _, err = run_cli(capsys, "run", "cylinder_flume", "--set", "gauges=0.5,nan",
+                           "--out", str(tmp_path / "r"), "--quiet")
+    assert code == 2 and "gauges" in err
