@@ -63,6 +63,8 @@ def cmd_run(args) -> int:
     if args.t_end is not None:
         overrides["t_end"] = args.t_end
     scene = build_scene(args.scene, overrides)
+    if args.out is not None and not args.out.strip():
+        raise ValueError("--out must name a directory (it is empty)")
     out = Path(args.out) if args.out else Path("runs") / args.scene
     runner = Runner(scene, out)
     runner.start(force=args.force)

@@ -21,7 +21,8 @@ from .timestep import check_fixed_dt, stability_limits
 
 SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled| / |F_pairs| differs from 1 by more
                            # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
-PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
+PARALLEL_FROM = 20_000
+MIN_PARTICLES = 10        # fewer fluid particles than this is not a scene  # fluid particles from which the automatic thread count uses all cores
 
 
 class InstabilityError(RuntimeError):
@@ -64,6 +65,9 @@ class Runner:
 
     def __init__(self, scene, run_dir: Path | None = None):
         self.scene = scene
+        if scene.fluid.n < MIN_PARTICLES:
+            raise ValueError(f"scene {scene.name} has {scene.fluid.n} fluid particles: at least "
+                             f"{MIN_PARTICLES} are needed (dx too large for the domain?)")
         self.solver = Solver(scene)
         self._warned_force = False
         self.run_dir = Path(run_dir) if run_dir else None
@@ -200,9 +204,19 @@ class Runner:
         dt = self.time_step(fluid)
         threads_before = numba.get_num_threads()
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
-        try:
-            if step == 0:
+        if step == 0:
+            try:
                 self.check(fluid, step, t)
+            except InstabilityError as err:   # nothing ran: the settings made a bad state
+                if self.run_dir is not None:
+                    io.write_status(self.run_dir, state="invalid", message=str(err))
+                numba.set_num_threads(threads_before)
+                if bar is not None:
+                    bar.close()
+                raise ValueError(f"the initial state of {self.scene.name} is invalid before "
+                                 f"any step ({str(err).split(': ', 1)[-1]}): check the "
+                                 f"settings; no last_good state was written") from None
+        try:
             while True:
                 at_end = t >= t_end - 1e-12
                 due = t >= next_ser - 1e-12

@@ -506,7 +506,7 @@ def highest_particle_gauge(f: Fluid, xg: float, dx: float) -> float:
     Param("A_m", 0.2, "m/s", "velocity amplitude A_m of eq. (48)", 0.0, 10.0),
     Param("eta", 10.0, "1/s", "growth parameter eta of eq. (48)", 0.01, 1e4),
     Param("n", 3, "-", "order n of eq. (48)", 0, 20),
-    Param("t_d", 1.0, "s", "pulse duration: the time between the shifted copies of eq. (48)", 0.0, 1e3),
+    Param("t_d", 1.0, "s", "pulse duration: the time between the shifted copies of eq. (48)", 1e-3, 1e3),
     Param("piston_slip", "free", "-", "generator plate free-slip or no-slip", choices=SLIPS),
     Param("wall_slip", "free", "-", "bottom and far wall free-slip or no-slip", choices=SLIPS),
     Param("cylinder", "marrone2011", "-", "cylinder boundary: marrone2011 (default: fixed ghost "

@@ -147,3 +147,30 @@ def test_gauges_must_be_finite_and_in_range(capsys, tmp_path):
     code, _, err = run_cli(capsys, "run", "cylinder_flume", "--set", "gauges=0.5,nan",
                            "--out", str(tmp_path / "r"), "--quiet")
     assert code == 2 and "gauges" in err
+
+
+@pytest.mark.parametrize("sets,needle", [
+    (("t_d=0",), "t_d=0.0 is out of range"),
+    (("dx=0.07",), "fluid particles: at least 10"),
+])
+def test_nonsense_is_refused(tmp_path, capsys, sets, needle):
+    argv = ["run", "cylinder_flume" if "t_d=0" in sets else "dam_break", "--out",
+            str(tmp_path / "r"), "--quiet"]
+    for s in sets:
+        argv += ["--set", s]
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and needle in err
+
+
+def test_empty_out_is_refused(capsys):
+    code, _, err = run_cli(capsys, *RUN, "--out", "")
+    assert code == 2 and "--out must name a directory" in err
+
+
+def test_an_invalid_initial_state_is_a_settings_error_without_last_good(tmp_path, capsys):
+    out = tmp_path / "r"
+    code, _, err = run_cli(capsys, *RUN, "--set", "density_band=0.0001", "--set", "gravity=50",
+                           "--out", str(out))
+    assert code == 2 and "invalid before any step" in err
+    assert not (out / "last_good.npz").exists()
+    assert '"invalid"' in (out / "status.json").read_text()

@@ -121,7 +121,9 @@ def test_mass_conserved_exactly_in_the_dam_break():
 
 
 def test_guard_stops_with_step_time_particles_and_keeps_last_good_state(tmp_path):
-    sc = build_scene("dam_break", {"dx": 0.0146, "density_band": 1e-4, "t_end": 0.1})
+    probe = build_scene("dam_break", {"dx": 0.0146})
+    band = 1.05 * float(np.abs(probe.fluid.rho / probe.params["rho0"] - 1.0).max())
+    sc = build_scene("dam_break", {"dx": 0.0146, "density_band": band, "t_end": 0.1})
     runner = Runner(sc, tmp_path / "run")
     runner.start()
     with pytest.raises(InstabilityError, match=r"unstable at step \d+, t = .* density outside") as err:
