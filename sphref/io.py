@@ -31,9 +31,15 @@ def _plain(v):
 
 
 def write_scene(run_dir: Path, scene, resolved: dict) -> None:
-    doc = {"scene": {"name": scene.name},
-           "parameters": {k: _plain(v) for k, v in scene.params.items()},
-           "resolved": {k: _plain(v) for k, v in resolved.items()}}
+    """scene.toml: [parameters] holds only the scene's declared parameters, so that it is a valid
+    --config for its own scene (and what resume rebuilds from); values a builder derived from
+    them (a dx from D/dx, say) go to [resolved]."""
+    from .scene import SCENES
+    declared = SCENES[scene.name].all_params() if scene.name in SCENES else scene.params
+    params = {k: _plain(v) for k, v in scene.params.items() if k in declared}
+    derived = {k: _plain(v) for k, v in scene.params.items() if k not in declared}
+    doc = {"scene": {"name": scene.name}, "parameters": params,
+           "resolved": {**{k: _plain(v) for k, v in resolved.items()}, **derived}}
     (run_dir / SCENE_FILE).write_text(tomli_w.dumps(doc))
 
 

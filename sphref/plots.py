@@ -19,9 +19,13 @@ def _plt():
 def _cylinder_of(run_dir: Path):
     """(xc, yc, a) of the run's cylinder from scene.toml, or None."""
     try:
-        prm = io.read_scene(run_dir)["parameters"]
+        doc = io.read_scene(run_dir)
+        prm = doc["parameters"]
     except (FileNotFoundError, KeyError):
         return None
+    res = doc.get("resolved", {})
+    if "cylinder_centre_m" in res:            # the geometry the run used
+        return (*res["cylinder_centre_m"], res["cylinder_radius_m"])
     if prm.get("cylinder", "none") == "none":
         return None
     if "cylinder_gap" in prm:      # cylinder_flume: placed by its gap to the bottom

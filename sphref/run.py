@@ -57,7 +57,9 @@ def resolved_values(scene, solver: Solver) -> dict:
     return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
             "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] > 0 else "automatic",
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
-            "active_terms": scene.terms}
+            "active_terms": scene.terms,
+            **({"cylinder_centre_m": [scene.cylinder.xc, scene.cylinder.yc],
+                "cylinder_radius_m": scene.cylinder.a} if scene.cylinder is not None else {})}
 
 
 class Runner:

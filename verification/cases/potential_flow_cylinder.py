@@ -16,7 +16,7 @@ from sphref.lattice import square_lattice
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner
 from sphref.scene import SOLVER_DEFAULTS, Scene, build_scene
-from sphref.scenes import _kernel, place_cylinder
+from sphref.scenes import StreamRamp, _kernel, place_cylinder
 
 from ..harness import Case, Expect
 
@@ -43,6 +43,9 @@ METHODS = {
     "marrone2011_no_xsph": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
                             "xsph_eps": 0.0},
 }
+# the default scheme at twice the sound speed (Mach 0.05): the compressible lag shrinks
+_U_MAX = StreamRamp(1.0, A).U(StreamRamp(1.0, A).time_at(0.5 * A))
+METHODS["marrone2011_c0_20U"] = {**METHODS["marrone2011"], "c0": 20.0 * _U_MAX}
 JUDGED = ("eq31", "eq31_extended", "marrone2011", "marrone2011_no_xsph")
 FINE = 40   # the dynamic test runs at D/dx = 40 for the judged methods only (about 10 min each)
 RECORDS: dict = {}   # (method, n) -> what the plots need
