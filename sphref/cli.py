@@ -131,9 +131,12 @@ def main(argv=None) -> int:
     pl.add_argument("dir")
     pl.set_defaults(func=cmd_plot)
     args = ap.parse_args(argv)
-    from .run import InstabilityError
+    from .run import InstabilityError, Interrupted
     try:
         return args.func(args)
+    except Interrupted as stop:
+        print(f"sphref: {stop}", file=sys.stderr)
+        return 130
     except (ValueError, FileExistsError, FileNotFoundError) as err:
         print(f"sphref: error: {err}", file=sys.stderr)
         return 2

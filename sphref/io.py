@@ -60,12 +60,15 @@ def write_snapshot(run_dir: Path, index: int, t: float, step: int, fluid: Fluid,
     d.mkdir(exist_ok=True)
     stem = name or f"snap_{index:05d}"
     fields = particle_fields(fluid, p)
-    np.savez(d / f"{stem}.npz", t=t, step=step, **fields)
+    tmp = d / f"{stem}.tmp.npz"            # temporary file + rename: never half-written
+    np.savez(tmp, t=t, step=step, **fields)
+    tmp.replace(d / f"{stem}.npz")
     pts = np.column_stack([fluid.x, fluid.y, np.zeros(fluid.n)])
     data = {k: np.asarray(v, dtype=np.float64) for k, v in fields.items() if k not in ("x", "y")}
     data["velocity"] = np.column_stack([fluid.u, fluid.v, np.zeros(fluid.n)])
     mesh = meshio.Mesh(pts, [("vertex", np.arange(fluid.n).reshape(-1, 1))], point_data=data)
-    mesh.write(d / f"{stem}.vtu")
+    mesh.write(d / f"{stem}.tmp.vtu")
+    (d / f"{stem}.tmp.vtu").replace(d / f"{stem}.vtu")
     index_file = d / "index.csv"
     if not index_file.exists():
         index_file.write_text("t,step,file\n")
@@ -89,7 +92,43 @@ def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
 
 
 def write_status(run_dir: Path, **status) -> None:
-    (Path(run_dir) / STATUS_FILE).write_text(json.dumps(status, indent=1, default=str))
+    path = Path(run_dir) / STATUS_FILE
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(status, indent=1, default=str))
+    tmp.replace(path)
+
+
+def write_csv(frame, path: Path) -> None:
+    """A whole CSV rewritten atomically (temporary file + rename), as a resume does."""
+    tmp = Path(path).with_suffix(".tmp.csv")
+    frame.to_csv(tmp, index=False, float_format="%.10g")
+    tmp.replace(path)
+
+
+LOCK_FILE = ".lock"
+
+
+def lock(run_dir: Path):
+    """An exclusive lock on the run directory (fcntl), held while a run or resume writes to it;
+    released when the returned file is closed or the process ends.  A second process gets a
+    clear error naming the live one."""
+    import fcntl
+    import os
+    path = Path(run_dir) / LOCK_FILE
+    fh = open(path, "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.seek(0)
+        pid = fh.read().strip() or "unknown"
+        fh.close()
+        raise FileExistsError(f"run directory {run_dir} is in use by process {pid} (a run or "
+                              f"resume still writing to it); wait for it or stop it") from None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(str(os.getpid()))
+    fh.flush()
+    return fh
 
 
 def read_status(run_dir: Path) -> dict:

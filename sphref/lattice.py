@@ -13,10 +13,37 @@ def square_lattice(x_range, y_range, dx: float):
     ny = int(round((y_range[1] - y_range[0]) / dx))
     if nx < 1 or ny < 1:
         raise ValueError(f"box {x_range} x {y_range} holds no particle at dx={dx}")
+    check_memory(nx * ny, dx)
     xs = x_range[0] + (np.arange(nx) + 0.5) * dx
     ys = y_range[0] + (np.arange(ny) + 0.5) * dx
     X, Y = np.meshgrid(xs, ys)
     return X.ravel(), Y.ravel()
+
+
+BYTES_PER_PARTICLE = 400   # peak of a run, measured 315-340 B (reports/bench), with margin
+
+
+def available_memory() -> int:
+    """Bytes of memory available to this process now (MemAvailable, else physical memory)."""
+    import os
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check_memory(n: int, dx: float) -> None:
+    """Refuse, before allocating, a particle count the machine cannot hold."""
+    need, free = n * BYTES_PER_PARTICLE, available_memory()
+    if need > free:
+        largest = dx * (need / free) ** 0.5
+        raise ValueError(f"setting dx={dx:g} m gives {n:,} particles, about {need / 2**30:.3g} GiB, "
+                         f"more than the {free / 2**30:.3g} GiB available: the largest dx that fits "
+                         f"is about {largest:.3g} m")
 
 
 def perturb(x, y, dx: float, fraction: float, seed: int = 12345):

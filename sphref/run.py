@@ -34,6 +34,16 @@ class InstabilityError(RuntimeError):
         self.series, self.cylinder_pressure = None, None   # filled in by Runner.run
 
 
+class Interrupted(Exception):
+    """Ctrl-C: the run stopped at (t, step) with a checkpoint there."""
+
+    def __init__(self, t: float, step: int, run_dir):
+        where = (f"; the checkpoint is at this state: continue with `sphref resume {run_dir}`"
+                 if run_dir is not None else "")
+        super().__init__(f"interrupted at t = {t:.6g} s, step {step}{where}")
+        self.t, self.step = t, step
+
+
 class RunComplete(Exception):
     """resume was asked for a time the run has already reached: nothing to do."""
 
@@ -72,6 +82,7 @@ class Runner:
                              f"{MIN_PARTICLES} are needed (dx too large for the domain?)")
         self.solver = Solver(scene)
         self._warned_force = False
+        self._lock = None     # the run directory's lock, held from start or resume to the end
         self.run_dir = Path(run_dir) if run_dir else None
         s = scene.params
         self.fixed_dt = float(s["dt"])
@@ -212,6 +223,7 @@ class Runner:
             except InstabilityError as err:   # nothing ran: the settings made a bad state
                 if self.run_dir is not None:
                     io.write_status(self.run_dir, state="invalid", message=str(err))
+                self.release_lock()
                 numba.set_num_threads(threads_before)
                 if bar is not None:
                     bar.close()
@@ -255,6 +267,18 @@ class Runner:
                     bar.update(round(min(t, t_end), 12) - bar.n)
                     if step % 50 == 0:
                         bar.set_postfix_str(f"step {step}, dt {dt:.3g} s", refresh=False)
+        except KeyboardInterrupt:
+            if self.run_dir is not None:     # keep what was done: a checkpoint at this state
+                self.append_series(rows)
+                io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
+                                    {"t": t, "step": step, "next_output": next_out,
+                                     "next_series": next_ser, "snapshot": snap,
+                                     "reflections": self.solver.reflections,
+                                     "rebuilds": self.solver.rebuilds,
+                                     "cylinder_reflections": self.solver.cylinder_reflections,
+                                     **self.kept_list()})
+                io.write_status(self.run_dir, state="interrupted", t=t, step=step)
+            raise Interrupted(t, step, self.run_dir) from None
         except InstabilityError as err:
             if self.run_dir is not None:
                 self.write_failure(fluid, t, step, err, rows)
@@ -265,6 +289,7 @@ class Runner:
             numba.set_num_threads(threads_before)
             if bar is not None:
                 bar.close()
+            self.release_lock()
         wall = time.perf_counter() - wall0
         if self.run_dir is not None:
             io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
@@ -293,11 +318,21 @@ class Runner:
             old = d.with_name(f"{d.name}.replaced-{time.strftime('%Y%m%d-%H%M%S')}")
             d.rename(old)
         d.mkdir(parents=True, exist_ok=True)
+        self.hold_lock()
         io.write_marker(d)
         io.write_scene(d, self.scene, resolved_values(self.scene, self.solver))
         io.write_status(d, state="running")
         if old is not None:
             shutil.rmtree(old)
+
+    def hold_lock(self) -> None:
+        if self._lock is None:
+            self._lock = io.lock(self.run_dir)
+
+    def release_lock(self) -> None:
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
 
     def append_series(self, rows: list) -> None:
         if not rows:
@@ -358,13 +393,13 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
         raise RunComplete(f"the run in {run_dir} is complete at t = {clock['t']:.6g} s; "
                           f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
+    runner.hold_lock()
     # drop series rows written after the checkpoint: the resumed run writes them again
     series = runner.read_series()
     if not series.empty:
-        series[series["step"] <= clock["step"]].to_csv(run_dir / io.SERIES_FILE, index=False,
-                                                      float_format="%.10g")
+        io.write_csv(series[series["step"] <= clock["step"]], run_dir / io.SERIES_FILE)
     path = run_dir / io.CYLINDER_PRESSURE_FILE
     if path.exists():
         table = pd.read_csv(path)    # by step, as the series: t is stored to 10 digits
-        table[table["step"] <= clock["step"]].to_csv(path, index=False, float_format="%.10g")
+        io.write_csv(table[table["step"] <= clock["step"]], path)
     return runner.run(t_end, fluid, clock, progress)

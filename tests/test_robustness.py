@@ -174,3 +174,36 @@ def test_an_invalid_initial_state_is_a_settings_error_without_last_good(tmp_path
     assert code == 2 and "invalid before any step" in err
     assert not (out / "last_good.npz").exists()
     assert '"invalid"' in (out / "status.json").read_text()
+
+
+def test_a_size_the_machine_cannot_hold_is_refused_before_allocating(tmp_path, capsys):
+    code, _, err = run_cli(capsys, "run", "dam_break", "--set", "dx=1e-5", "--out",
+                           str(tmp_path / "r"), "--quiet")
+    assert code == 2 and "more than the" in err and "largest dx that fits" in err
+
+
+def test_a_second_process_cannot_write_to_a_live_run(tmp_path):
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "live"
+    proc = subprocess.Popen([sys.executable, "-m", "sphref.cli", "run", "dam_break", "--set",
+                             "dx=0.0146", "--t-end", "5", "--out", str(out), "--quiet",
+                             "--no-plots"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        for _ in range(600):                           # until its first checkpoint is written
+            if (out / "checkpoint.npz").exists():
+                break
+            time.sleep(0.1)
+        code = cli.main(["resume", str(out), "--t-end", "6", "--quiet"])
+        assert code == 2
+        assert (out / ".lock").read_text().strip() == str(proc.pid)
+    finally:
+        proc.send_signal(2)                            # Ctrl-C
+        _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and b"sphref resume" in err
+    import json
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "interrupted"
+    code = cli.main(["resume", str(out), "--t-end", str(status["t"] + 0.01), "--quiet"])
+    assert code == 0
