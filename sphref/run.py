@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 import shutil
+import signal
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -230,8 +232,12 @@ class Runner:
                 raise ValueError(f"the initial state of {self.scene.name} is invalid before "
                                  f"any step ({str(err).split(': ', 1)[-1]}): check the "
                                  f"settings; no last_good state was written") from None
+        self._interrupt = False
+        old_handler = self._catch_ctrl_c()
         try:
             while True:
+                if self._interrupt:
+                    raise KeyboardInterrupt
                 at_end = t >= t_end - 1e-12
                 due = t >= next_ser - 1e-12
                 if due or at_end:
@@ -286,6 +292,8 @@ class Runner:
             err.series, err.cylinder_pressure = self.collected(kept)
             raise
         finally:
+            if old_handler is not None:
+                signal.signal(signal.SIGINT, old_handler)
             numba.set_num_threads(threads_before)
             if bar is not None:
                 bar.close()
@@ -324,6 +332,16 @@ class Runner:
         io.write_status(d, state="running")
         if old is not None:
             shutil.rmtree(old)
+
+    def _catch_ctrl_c(self):
+        """Ctrl-C sets a flag that the loop reads between steps (a signal inside a numba call
+        would not stop it cleanly); returns the previous handler (None off the main thread)."""
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def handler(signum, frame):
+            self._interrupt = True
+        return signal.signal(signal.SIGINT, handler)
 
     def hold_lock(self) -> None:
         if self._lock is None:
