@@ -240,60 +240,15 @@ def fluid_normal_sums(xs, ys, nx, ny, x, y, V, u, v, start, index, n_src, k, box
 
 
 @njit(cache=True)
-def sample(xq, yq, x, y, V, f, start, index, n_src, k, box, mls):
-    """The fluid field f at the query points: MLS linear fit (mls) or Shepard, eq. (17).
+def _fit(xq, yq, x, y, V, F, start, index, n_src, k, box, mls, empty):
+    """MLS linear fit (``mls``) or Shepard, eq. (17), of each row of F (fields, sources) at the
+    query points; ``empty`` where a point has no source in reach.
 
     MLS: minimise sum_b V_b W_qb [f_b - (c0 + c1 x_bq + c2 y_bq)]^2, return c0; falls back to
     Shepard where the 3 x 3 moment matrix is singular (fewer than three neighbours in line).
     """
-    nq = xq.size
-    out = np.full(nq, np.nan)
-    for q in range(nq):
-        m00 = m01 = m02 = m11 = m12 = m22 = 0.0
-        r0 = r1 = r2 = 0.0
-        for n in range(start[q], start[q + 1]):
-            b = index[n]
-            if b >= n_src:
-                continue
-            dx, dy = separation(x[b], y[b], xq[q], yq[q], box)   # x_bq = x_b - x_q
-            w = V[b] * kernel_w(k, dx * dx + dy * dy)
-            m00 += w
-            m01 += w * dx
-            m02 += w * dy
-            m11 += w * dx * dx
-            m12 += w * dx * dy
-            m22 += w * dy * dy
-            r0 += w * f[b]
-            r1 += w * f[b] * dx
-            r2 += w * f[b] * dy
-        if m00 <= 0.0:
-            continue
-        shepard = r0 / m00
-        if not mls:
-            out[q] = shepard
-            continue
-        # Cramer's rule for the first unknown of M c = r
-        det = (m00 * (m11 * m22 - m12 * m12) - m01 * (m01 * m22 - m12 * m02)
-               + m02 * (m01 * m12 - m11 * m02))
-        scale = m00 * m11 * m22
-        if scale <= 0.0 or abs(det) < 1e-10 * scale:
-            out[q] = shepard
-            continue
-        num = (r0 * (m11 * m22 - m12 * m12) - m01 * (r1 * m22 - m12 * r2)
-               + m02 * (r1 * m12 - m11 * r2))
-        out[q] = num / det
-    return out
-
-
-@njit(cache=True)
-def sample_fields(xq, yq, x, y, V, F, start, index, n_src, k, box):
-    """The MLS fit of :func:`sample` for several fields at once: F is (fields, sources).
-
-    Returns (fields, queries); Shepard where the moment matrix is singular, 0 where a query
-    point has no source in reach.
-    """
     nq, nfld = xq.size, F.shape[0]
-    out = np.zeros((nfld, nq))
+    out = np.full((nfld, nq), empty)
     r = np.empty((nfld, 3))
     for q in range(nq):
         m00 = m01 = m02 = m11 = m12 = m22 = 0.0
@@ -316,16 +271,31 @@ def sample_fields(xq, yq, x, y, V, F, start, index, n_src, k, box):
                 r[f, 2] += w * F[f, b] * dy
         if m00 <= 0.0:
             continue
+        # Cramer's rule for the first unknown of M c = r
         det = (m00 * (m11 * m22 - m12 * m12) - m01 * (m01 * m22 - m12 * m02)
                + m02 * (m01 * m12 - m11 * m02))
         scale = m00 * m11 * m22
+        singular = not mls or scale <= 0.0 or abs(det) < 1e-10 * scale
         for f in range(nfld):
-            if scale <= 0.0 or abs(det) < 1e-10 * scale:
+            if singular:
                 out[f, q] = r[f, 0] / m00
             else:
-                out[f, q] = (r[f, 0] * (m11 * m22 - m12 * m12) - m01 * (r[f, 1] * m22 - m12 * r[f, 2])
+                out[f, q] = (r[f, 0] * (m11 * m22 - m12 * m12)
+                             - m01 * (r[f, 1] * m22 - m12 * r[f, 2])
                              + m02 * (r[f, 1] * m12 - m11 * r[f, 2])) / det
     return out
+
+
+def sample(xq, yq, x, y, V, f, start, index, n_src, k, box, mls):
+    """The fluid field f at the query points (NaN where no fluid is in reach): :func:`_fit`."""
+    return _fit(xq, yq, x, y, V, np.asarray(f, np.float64)[None, :], start, index, n_src, k,
+                box, mls, np.nan)[0]
+
+
+def sample_fields(xq, yq, x, y, V, F, start, index, n_src, k, box):
+    """The MLS fit of several fields at once, F (fields, sources) -> (fields, queries); 0 where
+    a query point has no source in reach."""
+    return _fit(xq, yq, x, y, V, F, start, index, n_src, k, box, True, 0.0)
 
 
 @njit(cache=True)
