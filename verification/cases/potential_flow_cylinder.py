@@ -359,6 +359,9 @@ def _plots(res, outdir):
         return paths
     n = int(dyn["resolution"].max())
     methods = [m for m in METHODS if (m, n) in RECORDS]
+    if not methods:        # re-judged from a stored table: the run's own figures stay
+        return [p for p in (outdir / "potential_flow_cylinder_pressure.png",
+                            outdir / "potential_flow_cylinder_force.png") if p.exists()]
     fig, axes = plt.subplots(1, len(methods), figsize=(4.2 * len(methods), 4.0), sharey=True,
                              squeeze=False)
     th = np.linspace(0.0, 2.0 * math.pi, 361)
@@ -451,7 +454,7 @@ CASE = Case(
           for m in ("eq31_extended", "marrone2011")],
         *[Expect(m, "penetrated", "at_most", 0.0, "no fluid particle may enter the cylinder",
                  where=DYNAMIC) for m in JUDGED],
-        *[e for m in ("marrone2011", "eq31_extended") for e in (
+        *[e for m in ("marrone2011", "marrone2011_no_xsph", "eq31_extended") for e in (
             Expect(m, "F_err_worst", "at_most", 0.03, "issue target: force within 3 % of the "
                    "corrected reference at s = a/8, a/4, a/2 at D/dx = 40", where=DYNAMIC, at=40),
             Expect(m, "p_rms_max", "at_most", 0.05, "issue target: RMS pressure within 5 % of "
