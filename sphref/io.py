@@ -34,9 +34,9 @@ def write_scene(run_dir: Path, scene, resolved: dict) -> None:
     """scene.toml: [parameters] holds only the scene's declared parameters, so that it is a valid
     --config for its own scene (and what resume rebuilds from); values a builder derived from
     them (a dx from D/dx, say) go to [resolved]."""
-    from .scene import SCENES
-    declared = SCENES[scene.name].all_params() if scene.name in SCENES else scene.params
-    params = {k: _plain(v) for k, v in scene.params.items() if k in declared}
+    from .run import declared_params
+    declared = declared_params(scene)
+    params = {k: _plain(v) for k, v in declared.items()}
     derived = {k: _plain(v) for k, v in scene.params.items() if k not in declared}
     doc = {"scene": {"name": scene.name}, "parameters": params,
            "resolved": {**{k: _plain(v) for k, v in resolved.items()}, **derived}}
@@ -44,7 +44,16 @@ def write_scene(run_dir: Path, scene, resolved: dict) -> None:
 
 
 def read_scene(run_dir: Path) -> dict:
-    return tomllib.loads((Path(run_dir) / SCENE_FILE).read_text())
+    path = Path(run_dir) / SCENE_FILE
+    try:
+        doc = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{run_dir} has no {SCENE_FILE}: not a sphref run directory") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path} is damaged ({err})") from None
+    if "scene" not in doc or "parameters" not in doc:
+        raise ValueError(f"{path} lacks its [scene] or [parameters] table")
+    return doc
 
 
 def particle_fields(fluid: Fluid, p: np.ndarray) -> dict:
@@ -84,11 +93,30 @@ def write_checkpoint(path: Path, fluid: Fluid, clock: dict) -> None:
 
 
 def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
-    with np.load(path) as z:
-        fluid = Fluid(**{k: z[k].copy() for k in ("x", "y", "u", "v", "rho", "m", "pid")})
-        clock = {k[6:]: (z[k].item() if z[k].ndim == 0 else z[k].copy())
-                 for k in z.files if k.startswith("clock_")}
+    """The fluid and clock of a checkpoint; a missing, truncated or corrupted file is a clear
+    error (ValueError naming the file), never a traceback."""
+    import zipfile
+    try:
+        with np.load(path) as z:
+            fluid = Fluid(**{k: z[k].copy() for k in ("x", "y", "u", "v", "rho", "m", "pid")})
+            clock = {k[6:]: (z[k].item() if z[k].ndim == 0 else z[k].copy())
+                     for k in z.files if k.startswith("clock_")}
+    except FileNotFoundError:
+        raise ValueError(f"checkpoint {path} is missing: the run wrote none yet") from None
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+        raise ValueError(f"checkpoint {path} is damaged or incomplete ({type(err).__name__}: "
+                         f"{err}); last_good.npz beside it, if there, holds the last good "
+                         f"state") from None
+    if "t" not in clock or "step" not in clock:
+        raise ValueError(f"checkpoint {path} has no clock: not a sphref checkpoint")
     return fluid, clock
+
+
+def params_hash(params: dict) -> str:
+    """A hash of a scene's parameters (t_end left out: a resume may extend the run)."""
+    import hashlib
+    plain = {k: _plain(v) for k, v in sorted(params.items()) if k != "t_end"}
+    return hashlib.sha256(json.dumps(plain, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def write_status(run_dir: Path, **status) -> None:

@@ -62,6 +62,16 @@ class RunResult:
     cylinder_pressure: pd.DataFrame | None = None  # (t, step, theta_deg, p) of this call's rows
 
 
+def declared_params(scene) -> dict:
+    """The scene's declared parameters (what scene.toml stores and resume rebuilds from)."""
+    from .scene import SCENES
+    spec = SCENES.get(scene.name)
+    if spec is None:
+        return scene.params
+    declared = spec.all_params()
+    return {k: v for k, v in scene.params.items() if k in declared}
+
+
 def resolved_values(scene, solver: Solver) -> dict:
     s = scene.params
     h = scene.kernel.h
@@ -379,7 +389,8 @@ class Runner:
             return
         self.append_series(rows)
         io.write_snapshot(self.run_dir, snap, t, step, fluid, self.pressure(fluid))
-        io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid, clock)
+        io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
+                            {**clock, "params_hash": io.params_hash(declared_params(self.scene))})
         io.write_status(self.run_dir, state="running", t=t, step=step)
 
     def write_failure(self, fluid, t, step, err, rows) -> None:
@@ -401,6 +412,14 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
     doc = io.read_scene(run_dir)
     scene = build_scene(doc["scene"]["name"], doc["parameters"])
     fluid, clock = io.read_checkpoint(run_dir / io.CHECKPOINT_FILE)
+    if fluid.n != scene.fluid.n:
+        raise ValueError(f"checkpoint of {run_dir} holds {fluid.n} particles but its scene.toml "
+                         f"builds {scene.fluid.n}: they do not belong together; nothing was changed")
+    saved = clock.pop("params_hash", None)
+    if saved is not None:
+        if str(saved) != io.params_hash(declared_params(scene)):
+            raise ValueError(f"checkpoint of {run_dir} was written with other parameters than its "
+                             f"scene.toml now holds; nothing was changed")
     t_end = scene.t_end if t_end is None else float(t_end)
     if not math.isfinite(t_end):
         raise ValueError(f"resume --t-end {t_end!r} must be a finite time [s]")

@@ -207,3 +207,25 @@ def test_a_second_process_cannot_write_to_a_live_run(tmp_path):
     assert status["state"] == "interrupted"
     code = cli.main(["resume", str(out), "--t-end", str(status["t"] + 0.01), "--quiet"])
     assert code == 0
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "remove"])
+def test_a_damaged_checkpoint_is_a_clear_error(run_dir, capsys, damage):
+    ck = run_dir / "checkpoint.npz"
+    if damage == "truncate":
+        ck.write_bytes(ck.read_bytes()[:100])
+    elif damage == "garbage":
+        ck.write_bytes(b"not a checkpoint at all")
+    else:
+        ck.unlink()
+    before = tree_hash(run_dir)
+    code, _, err = run_cli(capsys, "resume", str(run_dir), "--t-end", "0.02", "--quiet")
+    assert code == 2 and "checkpoint" in err and str(ck) in err
+    assert tree_hash(run_dir) == before
+
+
+def test_resume_refuses_a_checkpoint_of_other_parameters(run_dir, capsys):
+    toml = run_dir / "scene.toml"
+    toml.write_text(toml.read_text().replace("xsph_eps = 0.5", "xsph_eps = 0.25"))
+    code, _, err = run_cli(capsys, "resume", str(run_dir), "--t-end", "0.02", "--quiet")
+    assert code == 2 and "other parameters" in err
