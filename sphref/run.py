@@ -21,7 +21,7 @@ from .particles import Fluid
 from .timestep import check_fixed_dt, stability_limits
 
 
-SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled| / |F_pairs| differs from 1 by more
+SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled - F_pairs| exceeds this part of |F_pairs|
                            # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
 PARALLEL_FROM = 20_000
 MIN_PARTICLES = 10        # fewer fluid particles than this is not a scene  # fluid particles from which the automatic thread count uses all cores
@@ -182,14 +182,16 @@ class Runner:
                         "cylinder_reflections": self.solver.cylinder_reflections})
             c = self.solver.cyl
             scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
-            if abs(ratio - 1.0) > SAMPLED_PAIRS_WARN and not self._warned_force and \
-                    math.hypot(rep["fx_pairs"], rep["fy_pairs"]) > scale:
+            pairs = math.hypot(rep["fx_pairs"], rep["fy_pairs"])
+            apart = math.hypot(rep["fx"] - rep["fx_pairs"], rep["fy"] - rep["fy_pairs"])
+            if apart > SAMPLED_PAIRS_WARN * pairs and pairs > scale and not self._warned_force:
                 self._warned_force = True
                 warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the resultant of the sampled "
-                              f"surface pressure is {ratio:.3g} times the pair force on the "
-                              f"cylinder (more than {SAMPLED_PAIRS_WARN:.0%} apart): the boundary "
-                              f"is not consistent at this resolution; cylinder_fx/fy report the "
-                              f"pair force", RuntimeWarning, stacklevel=2)
+                              f"surface pressure differs from the pair force on the cylinder by "
+                              f"{apart / pairs:.0%} of it (more than {SAMPLED_PAIRS_WARN:.0%}): "
+                              f"the boundary is not consistent at this resolution; "
+                              f"cylinder_fx/fy report the pair force", RuntimeWarning,
+                              stacklevel=2)
             frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
                                   "p": rep["p"]})
             self._pressure_rows.append(frame)

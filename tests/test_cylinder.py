@@ -266,3 +266,14 @@ def test_packed_fill_is_refused_near_the_free_surface_and_without_virtual_partic
         build_scene("cylinder_flume", {"cylinder_fill": "packed", "cylinder_gap": 0.15})
     with pytest.raises(ValueError, match="cylinder_fill=packed needs virtual particles"):
         build_scene("cylinder_flume", {"cylinder": "monaghan_kajtar2009"})
+
+
+def test_a_run_warns_when_the_sampled_resultant_and_the_pair_force_disagree():
+    ov = {"cylinder": "eq31", "cylinder_pressure": "surface", "cylinder_fill": "rings",
+          "density_filter": "reinit", "shifting": "none", "d_over_dx": 10, "t_end": 0.02}
+    with pytest.warns(RuntimeWarning, match="differs from the pair force") as rec:
+        res = Runner(build_scene("cylinder_stream", ov)).run(progress=False)
+    assert len([w for w in rec if "pair force" in str(w.message)]) == 1   # once per run
+    s = res.series
+    apart = np.hypot(s.cylinder_fx_sampled - s.cylinder_fx, s.cylinder_fy_sampled - s.cylinder_fy)
+    assert (apart > 0.1 * np.hypot(s.cylinder_fx, s.cylinder_fy)).any()
