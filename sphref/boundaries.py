@@ -107,13 +107,14 @@ class CylinderBoundary:
         dpdn = self.sol.rho0 * (bx * c.nxk + by * c.nyk + u_t * u_t / c.a)
         return p_m - 2.0 * c.depth * dpdn
 
-    def virtual_pressure(self, hood, rho, p, u, v, p_s, t, V):
-        """The virtual particles' pressure by ``cylinder_pressure``: surface, adami or balance."""
+    def virtual_pressure(self, hood, rho, p, u, v, p_s, t, V, mirror=None):
+        """The virtual particles' pressure by ``cylinder_pressure``: surface, adami or balance
+        (``mirror``: the fit (p, u, v) at the mirror points, when the caller has it)."""
         choice = self.cyl.pressure
         if choice == "adami":
             return self.adami(hood, rho, p, u, v, t)[0]
         if choice == "balance":
-            p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
+            p_m, u_m, v_m = mirror if mirror is not None else self.mirror_sample(hood, V, p, u, v)
             return self.balance_pressure(p_m, u_m, v_m, t)
         return self.carried_pressure(p_s, t)
 
@@ -301,11 +302,7 @@ class Marrone2011(CylinderBoundary):
         V = self.volumes(hood, rho)
         p_s = self.surface_pressure(hood, V, p)
         p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
-        choice = self.cyl.pressure
-        if choice == "balance":
-            p_k = self.balance_pressure(p_m, u_m, v_m, t)
-        else:
-            p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V)
+        p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V, (p_m, u_m, v_m))
         uk, vk = self.reflect(u_m, v_m)
         if self.sol.viscosity == NONE:
             return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)

@@ -30,7 +30,7 @@ from .momentum import pressure_term
 from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
 from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
-from .scene import resolve_filters
+from .scene import SOLVER_DEFAULTS, resolve_filters
 from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
 
 from .xsph import corrected_velocity
@@ -168,9 +168,10 @@ class Solver:
         self.body_ramp = scene.body_ramp   # b(t) = body_force * ramp(t), or constant
         self.density_filter, self.shifting = resolve_filters(s, scene.cylinder is not None)
         self.diffusion = self.density_filter if self.density_filter in DIFFUSION else "none"
-        self.diffusion_coef = float(s.get("delta", 0.1)) * self.k.h * self.c0
-        self.shifting_a = float(s.get("shifting_a", 2.0))
-        self.shift_near_cylinder = s.get("shifting_region", "fluid") == "cylinder"
+        d = {**SOLVER_DEFAULTS, **s}   # settings a hand-built scene may leave out
+        self.diffusion_coef = float(d["delta"]) * self.k.h * self.c0
+        self.shifting_a = float(d["shifting_a"])
+        self.shift_near_cylinder = d["shifting_region"] == "cylinder"
         self.cyl = scene.cylinder          # None: no cylinder work at all
         self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
         self.reflect_cylinder = s["wall_crossing"] == "reflect"

@@ -23,8 +23,8 @@ from .timestep import check_fixed_dt, stability_limits
 
 SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled - F_pairs| exceeds this part of |F_pairs|
                            # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
-PARALLEL_FROM = 20_000
-MIN_PARTICLES = 10        # fewer fluid particles than this is not a scene  # fluid particles from which the automatic thread count uses all cores
+PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
+MIN_PARTICLES = 10      # fewer fluid particles than this is not a scene
 
 
 class InstabilityError(RuntimeError):
@@ -173,8 +173,8 @@ class Runner:
             rep = self.solver.cylinder_report(fluid, t)
             # the force is what the fluid exchanges with the boundary (the pair sum); the
             # resultant of the sampled p(theta) is kept beside it with their ratio
-            ratio = math.hypot(rep["fx"], rep["fy"]) / max(math.hypot(rep["fx_pairs"],
-                                                                      rep["fy_pairs"]), 1e-300)
+            pairs = math.hypot(rep["fx_pairs"], rep["fy_pairs"])
+            ratio = math.hypot(rep["fx"], rep["fy"]) / max(pairs, 1e-300)
             row.update({"cylinder_fx": rep["fx_pairs"], "cylinder_fy": rep["fy_pairs"],
                         "cylinder_fx_sampled": rep["fx"], "cylinder_fy_sampled": rep["fy"],
                         "cylinder_sampled_over_pairs": ratio,
@@ -182,7 +182,6 @@ class Runner:
                         "cylinder_reflections": self.solver.cylinder_reflections})
             c = self.solver.cyl
             scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
-            pairs = math.hypot(rep["fx_pairs"], rep["fy_pairs"])
             apart = math.hypot(rep["fx"] - rep["fx_pairs"], rep["fy"] - rep["fy_pairs"])
             if apart > SAMPLED_PAIRS_WARN * pairs and pairs > scale and not self._warned_force:
                 self._warned_force = True
