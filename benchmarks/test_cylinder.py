@@ -41,8 +41,8 @@ def test_cylinder_boundary_per_stage(benchmark, method):
 
 PHASES = {
     "neighbours": [(Solver, "neighbourhood"), (Solver, "refresh")],
-    "xsph": [(integ, "corrected_velocity")],
-    "continuity_momentum": [(integ, "fluid_rates"), (integ, "fluid_rates_viscous")],
+    "velocity_pass": [(integ, "velocity_pass")],
+    "rates_pass": [(integ, "rates_pass")],
     "walls": [(Solver, "sources"), (Solver, "with_ghosts")],
     "cylinder": [(cls, "state") for cls in BOUNDARIES.values()],
     "output": [(Runner, "series_row")],

@@ -2,15 +2,22 @@
 
 A step builds the mirror particles of the walls and the neighbour list of the fluid among
 fluid and ghosts once (with a skin, :class:`Neighbourhood`); each stage (:meth:`Solver.rates`)
-then makes two gather passes:
+then makes two gather passes over it:
 
-1. the corrected velocity G of eq. (52) (absent when ``xsph_eps = 0``);
-2. the density rate M of eq. (50) and the acceleration F of eq. (51), summed term by term.
+1. ``velocity_pass``: the corrected velocity G of eq. (52), and the renormalised density
+   gradient where the delta-SPH form of Antuono et al. (2010) needs it (absent when neither is
+   on);
+2. ``rates_pass``: the density rate M of eq. (50) and the acceleration F of eq. (51), summed
+   term by term, with the viscous term, the density diffusion and the particle-shifting
+   gradients where the scene has them.
 
-Only what the scene needs is computed: no ghosts without walls, no XSPH pass when it is off,
-no viscous term in the loop of an inviscid scene (``fluid_rates`` has none), no cylinder solve
-without a cylinder.  With a cylinder (``sphref.cylinder``) its virtual particles follow the
-ghosts among the sources, and their state is set at every stage before the two passes.
+Each pass evaluates the kernel once per pair (``kernel_wf``: one exponential) and adds the
+named pair terms of the modules that hold them.  Only what the scene needs is computed: no
+ghosts without walls, no first pass without XSPH or renormalised diffusion, a term that is
+off is skipped, not multiplied by zero (an inviscid scene never evaluates a viscous term), no
+cylinder solve without a cylinder.  With a cylinder (``sphref.cylinder``) its virtual
+particles follow the ghosts among the sources, and their state is set at every stage before
+the two passes.
 """
 from __future__ import annotations
 
@@ -22,79 +29,137 @@ from numba import njit, prange
 from . import cylinder as cyl_mod
 from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
-from .diffusion import FORMS as DIFFUSION, density_diffusion, renormalised_density_gradient
-from .shifting import SHIFT_REACH, shift, shifting_gradients
+from .diffusion import FORMS as DIFFUSION, diffusion_term, renormalisation_terms, \
+    renormalised_gradient
 from .eos import tait_pressure
-from .kernels import grad_w
+from .kernels import kernel_wf
 from .momentum import pressure_term
-from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
 from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
 from .scene import SOLVER_DEFAULTS, resolve_filters
+from .shifting import SHIFT_REACH, shift, shifting_terms
+from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
 from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
-
-from .xsph import corrected_velocity
+from .xsph import xsph_term
 
 SKIN = 0.1  # neighbour-list skin in units of h
 
 
 @njit(cache=True, parallel=True)
-def fluid_rates(nf, x, y, m, p_rho2, Gu, Gv, start, index, k, box, bx, by):
-    """Eq. (50) and eq. (51): M_a and F_a of the nf fluid particles, gathered over neighbours.
+def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src, renormalise):
+    """The first gather pass of a stage: G_a of eq. (52) and, with ``renormalise``, the
+    renormalised density gradient <grad rho>^L_a that the delta-SPH form of Antuono et al.
+    (2010) needs in the second pass (sphref.diffusion).
 
-    ``p_rho2`` holds p_b / rho_b^2 of every source (fluid and ghosts).
+    Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``), b != a.
+    ``V`` = m / rho of every source.  ``eps = 0`` leaves G = v (no XSPH sum).  Returns Gu, Gv,
+    gx, gy (gx, gy empty without ``renormalise``).
     """
-    M = np.empty(nf)
-    Fx = np.empty(nf)
-    Fy = np.empty(nf)
+    xsph = eps > 0.0
+    Gu = np.empty(nf)
+    Gv = np.empty(nf)
+    ng = nf if renormalise else 0
+    gx = np.zeros(ng)
+    gy = np.zeros(ng)
     for a in prange(nf):
-        sm = 0.0
-        fx = 0.0
-        fy = 0.0
+        xa, ya, ua, va, rho_a = x[a], y[a], u[a], v[a], rho[a]
+        su = sv = 0.0
+        L11 = L12 = L21 = L22 = sx = sy = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy = separation(x[a], y[a], x[b], y[b], box)
-            wx, wy = grad_w(k, dx, dy)
-            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)
-            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)
-            fx += px
-            fy += py
-        M[a] = sm
-        Fx[a] = fx + bx
-        Fy[a] = fy + by
-    return M, Fx, Fy
+            dx, dy = separation(xa, ya, x[b], y[b], box)            # x_ab
+            r2 = dx * dx + dy * dy
+            if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
+                continue
+            w, f = kernel_wf(k, r2)
+            if xsph:
+                du, dv = xsph_term(m[a], rho_a, rho[b], ua, va, u[b], v[b], w)   # Eq. (52)
+                su += du
+                sv += dv
+            if renormalise and b < n_src and b != a:
+                t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], rho[b] - rho_a, dx, dy,
+                                                                   f * dx, f * dy)
+                L11 += t11
+                L12 += t12
+                L21 += t21
+                L22 += t22
+                sx += tx
+                sy += ty
+        Gu[a] = ua + 2.0 * eps * su if xsph else ua
+        Gv[a] = va + 2.0 * eps * sv if xsph else va
+        if renormalise:
+            gx[a], gy[a] = renormalised_gradient(L11, L12, L21, L22, sx, sy)
+    return Gu, Gv, gx, gy
 
 
 @njit(cache=True, parallel=True)
-def fluid_rates_viscous(nf, x, y, m, rho, p_rho2, u, v, Gu, Gv, start, index, k, box, bx, by,
-                        form, mu, c0, alpha, beta):
-    """:func:`fluid_rates` with the viscous term of eq. (46) (or an alternative) in the sum.
+def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, u_visc, v_visc, start, index, k,
+               box, bx, by, viscous, diffusion, gx, gy, n_src, shifting):
+    """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
-    ``form`` is one of :data:`sphref.viscosity.FORMS`; ``u, v`` are the particle velocities
-    of every source (the viscous terms act on v, not on the corrected G).
+    ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
+    corrected velocities of eq. (50).  The optional terms are absent when off:
+
+    * ``viscous = (form, mu, c0, alpha, beta)``: the viscous term of eq. (46) or an alternative
+      (``form`` of :data:`sphref.viscosity.FORMS`, ``NONE``: no viscous term), acting on the
+      velocities ``u_visc, v_visc``;
+    * ``diffusion = delta h c0`` (0: none): the delta-SPH term D_a added to M_a (sphref.diffusion),
+      over fluid and ghosts (b < ``n_src``), with the gradients ``gx, gy`` of the first pass
+      (zeros: Molteni & Colagrossi 2009);
+    * ``shifting``: also C_a, grad C_a and the difference gradients of u, v, rho of particle
+      shifting (sphref.shifting), returned as a (9, nf) array (empty otherwise).
     """
+    form, mu, c0, alpha, beta = viscous
+    diffuse = diffusion != 0.0
     M = np.empty(nf)
     Fx = np.empty(nf)
     Fy = np.empty(nf)
+    grads = np.zeros((9, nf if shifting else 0))
     for a in prange(nf):
-        sm = 0.0
-        fx = 0.0
-        fy = 0.0
+        xa, ya, rho_a, ua, va = x[a], y[a], rho[a], u[a], v[a]
+        sm = fx = fy = sd = 0.0
+        c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy = separation(x[a], y[a], x[b], y[b], box)
+            dx, dy = separation(xa, ya, x[b], y[b], box)            # x_ab
             r2 = dx * dx + dy * dy
-            wx, wy = grad_w(k, dx, dy)
-            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)
-            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)
-            tx, ty = viscous_term(form, m[b], rho[a], rho[b], mu, dx, dy, u[a] - u[b],
-                                  v[a] - v[b], wx, wy, r2, k.h, c0, alpha, beta)
-            fx += px + tx
-            fy += py + ty
-        M[a] = sm
+            if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
+                continue
+            w, f = kernel_wf(k, r2)
+            wx, wy = f * dx, f * dy                                 # grad_a W_ab, eq. (23)
+            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
+            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)           # Eq. (51)
+            if form != NONE:
+                tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, dx, dy,
+                                      u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
+                                      k.h, c0, alpha, beta)
+                fx += px + tx
+                fy += py + ty
+            else:
+                fx += px
+                fy += py
+            if diffuse and b < n_src and b != a and r2 != 0.0:
+                sd += diffusion_term(m[b], rho_a, rho[b], dx, dy, r2, gx[a], gy[a], gx[b], gy[b],
+                                     wx, wy)
+            if shifting:
+                t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
+                c += t[0]
+                cx += t[1]
+                cy += t[2]
+                ux += t[3]
+                uy += t[4]
+                vx += t[5]
+                vy += t[6]
+                rx += t[7]
+                ry += t[8]
+        M[a] = sm + diffusion * sd if diffuse else sm
         Fx[a] = fx + bx
         Fy[a] = fy + by
-    return M, Fx, Fy
+        if shifting:
+            grads[0, a], grads[1, a], grads[2, a] = c, cx, cy
+            grads[3, a], grads[4, a], grads[5, a], grads[6, a] = ux, uy, vx, vy
+            grads[7, a], grads[8, a] = rx, ry
+    return M, Fx, Fy, grads
 
 
 @dataclass
@@ -282,53 +347,39 @@ class Solver:
     # -- one stage -------------------------------------------------------------------------
     def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None,
               shifting: bool = False) -> Rates:
-        """M, F and G of the fluid at one stage; with ``shifting`` also the gradients the
-        particle shift needs (sphref.shifting)."""
+        """M, F and G of the fluid at one stage, in two gather passes; with ``shifting`` also
+        the gradients the particle shift needs (sphref.shifting)."""
         hood = hood or self.neighbourhood(fluid, t)
-        nf, nb, g = fluid.n, hood.nb, hood.ghosts
+        nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
         m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
+        renormalise = self.diffusion == "antuono2010"
+        V = m / rho
+        if self.xsph_eps > 0.0 or renormalise:
+            Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
+                                           nb.index, self.k, self.box, self.xsph_eps, ns,
+                                           renormalise)
         if self.xsph_eps > 0.0:
-            Gu, Gv = corrected_velocity(nf, hood.x, hood.y, m, rho, u, v, nb.start,
-                                        nb.index, self.k, self.box, self.xsph_eps)
             Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
             if cs is not None and self.cyl.has_virtual:
-                n_src = hood.n_src
-                Gk, Hk = self.boundary.corrected(hood, m[:n_src] / rho[:n_src], Gu_all, Gv_all, cs)
+                Gk, Hk = self.boundary.corrected(hood, V[:ns], Gu_all, Gv_all, cs)
                 Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
         else:
             Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
-        bx, by = self.body_at(t)
-        if self.viscosity == NONE:
-            M, Fx, Fy = fluid_rates(nf, hood.x, hood.y, m, p / (rho * rho), Gu_all, Gv_all,
-                                    nb.start, nb.index, self.k, self.box, bx, by)
+        if renormalise:
+            gx, gy = self.with_ghosts(g, gx, gy)
         else:
-            M, Fx, Fy = fluid_rates_viscous(nf, hood.x, hood.y, m, rho, p / (rho * rho),
-                                            u_visc, v_visc, Gu_all, Gv_all, nb.start, nb.index,
-                                            self.k, self.box, bx, by, self.viscosity, self.mu,
-                                            self.c0, self.alpha, self.beta)
+            gx = gy = np.zeros(ns if self.diffusion != "none" else 0)
+        bx, by = self.body_at(t)
+        viscous = (self.viscosity, self.mu, self.c0, self.alpha, self.beta)
+        diffusion = self.diffusion_coef if self.diffusion != "none" else 0.0
+        M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
+                                      Gv_all, u, v, u_visc, v_visc, nb.start, nb.index, self.k,
+                                      self.box, bx, by, viscous, diffusion, gx, gy, ns, shifting)
         extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
         if extra is not None:
             Fx += extra[0]
             Fy += extra[1]
-        if self.diffusion != "none":
-            M = M + self.density_diffusion(nf, hood, m, rho)
-        grads = None
-        if shifting:
-            grads = shifting_gradients(nf, hood.x, hood.y, m, rho, u, v, nb.start, nb.index,
-                                       self.k, self.box)
-        return Rates(M, Fx, Fy, Gu, Gv, grads)
-
-    def density_diffusion(self, nf: int, hood: Neighbourhood, m, rho) -> np.ndarray:
-        """The delta-SPH term D_a of ``density_filter`` (sphref.diffusion)."""
-        nb, ns = hood.nb, hood.n_src
-        if self.diffusion == "antuono2010":
-            gx, gy = renormalised_density_gradient(nf, hood.x, hood.y, m, rho, nb.start,
-                                                   nb.index, ns, self.k, self.box)
-            gx, gy = self.with_ghosts(hood.ghosts, gx, gy)
-        else:
-            gx = gy = np.zeros(ns)
-        return density_diffusion(nf, hood.x, hood.y, m, rho, gx, gy, nb.start, nb.index, ns,
-                                 self.k, self.box, self.diffusion_coef)
+        return Rates(M, Fx, Fy, Gu, Gv, grads if shifting else None)
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""

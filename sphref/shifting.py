@@ -12,17 +12,15 @@ by a Taylor expansion, phi_a' = phi_a + dr_a . grad phi_a, with the difference g
 grad phi_a = sum_b V_b (phi_b - phi_a) grad_a W_ab (Lind et al. 2012, eq. 11; zero for a
 uniform field, so a uniform flow is left unchanged).  Near a free surface (C_a < 0.9) particles
 are not shifted: the gradient of C there measures the surface, not disorder.  The gradients
-are those of the corrector stage (the state at t + dt/2): one extra gather pass, no extra
-neighbour search.  ``shifting_region = cylinder`` shifts only the fluid within
+are those of the corrector stage (the state at t + dt/2), gathered in its rates pass: no extra
+pass, no extra neighbour search.  ``shifting_region = cylinder`` shifts only the fluid within
 ``SHIFT_REACH`` particle spacings of the cylinder's surface.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from .kernels import grad_w, kernel_w
-from .neighbours import separation
 
 FORMS = ("none", "lind2012")
 REGIONS = ("fluid", "cylinder")
@@ -31,33 +29,14 @@ MAX_SHIFT = 0.1      # the largest shift in one step, in units of h
 SHIFT_REACH = 8.0    # shifting_region = cylinder: within this many dx of the surface
 
 
-@njit(cache=True, parallel=True)
-def shifting_gradients(nf, x, y, m, rho, u, v, start, index, k, box):
-    """C_a, grad C_a and the difference gradients of u, v and rho at the fluid particles.
-
-    Returns a (9, nf) array: C, dC/dx, dC/dy, du/dx, du/dy, dv/dx, dv/dy, drho/dx, drho/dy.
-    """
-    out = np.zeros((9, nf))
-    for a in prange(nf):
-        c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
-        for n in range(start[a], start[a + 1]):
-            b = index[n]
-            dx, dy = separation(x[a], y[a], x[b], y[b], box)
-            V = m[b] / rho[b]
-            c += V * kernel_w(k, dx * dx + dy * dy)
-            wx, wy = grad_w(k, dx, dy)
-            cx += V * wx
-            cy += V * wy
-            ux += V * (u[b] - u[a]) * wx
-            uy += V * (u[b] - u[a]) * wy
-            vx += V * (v[b] - v[a]) * wx
-            vy += V * (v[b] - v[a]) * wy
-            rx += V * (rho[b] - rho[a]) * wx
-            ry += V * (rho[b] - rho[a]) * wy
-        out[0, a], out[1, a], out[2, a] = c, cx, cy
-        out[3, a], out[4, a], out[5, a], out[6, a] = ux, uy, vx, vy
-        out[7, a], out[8, a] = rx, ry
-    return out
+@njit(cache=True, inline="always")
+def shifting_terms(V_b, w, wx, wy, du, dv, drho):
+    """Summands of C_a = sum_b V_b W_ab, of grad C_a and of the difference gradients of u, v
+    and rho (``du`` = u_b - u_a, ...), in the order of the rows of the (9, nf) array that
+    ``sphref.integrator.rates_pass`` returns: C, dC/dx, dC/dy, du/dx, du/dy, dv/dx, dv/dy,
+    drho/dx, drho/dy."""
+    return (V_b * w, V_b * wx, V_b * wy, V_b * du * wx, V_b * du * wy, V_b * dv * wx,
+            V_b * dv * wy, V_b * drho * wx, V_b * drho * wy)
 
 
 def shift(fluid, grads, coefficient: float, h: float, dt: float, mask=None) -> float:

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from oracle import gaussian_normalised_grad, pair_separations
 
-from sphref.integrator import fluid_rates_viscous
+from sphref.integrator import rates_pass
 from sphref.kernels import make_kernel
 from sphref.lattice import square_lattice
 from sphref.neighbours import find_neighbours, periodic_box
@@ -16,8 +16,9 @@ def accel(form, x, y, m, rho, u, v, k, box, c0=1.0, alpha=0.0, beta=0.0):
     nb = find_neighbours(x, y, k.support, box)
     n = x.size
     z = np.zeros(n)
-    _, fx, fy = fluid_rates_viscous(n, x, y, m, rho, z, u, v, z, z, nb.start, nb.index, k, box,
-                                    0.0, 0.0, FORMS[form], MU, c0, alpha, beta)
+    _, fx, fy, _ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, u, v, nb.start, nb.index,
+                              k, box, 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta), 0.0,
+                              np.zeros(0), np.zeros(0), n, False)
     return fx, fy
 
 
