@@ -211,16 +211,28 @@ def _cylinder_term(s: dict) -> list[str]:
     Param("wall_slip", "free", "-", "mirror walls free-slip or no-slip", choices=SLIPS),
     Param("t_end", 2.0, "s", "end of the run", 0.0, 1e5),
     Param("output_dt", 0.5, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
+    Param("lattice_jitter", 0.0, "dx", "RMS random displacement of the initial lattice (a seed "
+          "of disorder; 0 = the perfect lattice)", 0.0, 0.1),
+    Param("seed", 1, "-", "random seed of lattice_jitter", 0, 2**31 - 1),
     *CYLINDER_PARAMS,
 )
-def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, **s) -> Scene:
+def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, seed, **s) -> Scene:
     """Still water in a tank with mirror walls (left, right, bottom) and a free surface.
 
     The particles start on a square lattice with the exact weakly-compressible density of
     the Tait column (``tait_column_density``) and zero velocity; the question is how still
-    they stay.
+    they stay.  ``lattice_jitter`` displaces each particle by a seeded normal random vector of
+    that RMS (in dx) per component, with the density of the column at its new height: on the
+    perfect lattice symmetry alone keeps the particles still; a jitter asks whether the
+    arrangement is a stable equilibrium of the scheme.
     """
     fluid, c0, P0 = _resting_water((0.0, width), (0.0, depth), depth, dx, s, depth, 0.0)
+    if lattice_jitter:
+        rng = np.random.default_rng(seed)
+        fluid.x = fluid.x + lattice_jitter * dx * rng.standard_normal(fluid.n)
+        fluid.y = fluid.y + lattice_jitter * dx * rng.standard_normal(fluid.n)
+        fluid.rho = tait_column_density(depth - fluid.y, s["rho0"], P0, s["gamma"], s["gravity"])
+        fluid.m = lattice_mass(fluid.rho, dx)
     walls = _tank_walls(width, wall_slip)
     kernel = _kernel(s, dx)
     fluid, cyl = place_cylinder(fluid, s, kernel, walls, dx, lambda x, y: tait_column_density(
@@ -234,7 +246,8 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, **s) -> Scene:
                 "surface_drift_over_dx": float((f.y[top].mean() + 0.5 * dx - depth) / dx),
                 "max_speed_over_sqrt_gH": float(np.sqrt(f.u ** 2 + f.v ** 2).max() / math.sqrt(g * depth))}
 
-    params = dict(depth=depth, width=width, dx=dx, wall_slip=wall_slip, t_end=t_end, **s)
+    params = dict(depth=depth, width=width, dx=dx, wall_slip=wall_slip, t_end=t_end,
+                  lattice_jitter=lattice_jitter, seed=seed, **s)
     return Scene("hydrostatic_column", params, fluid, kernel, walls,
                  domain=(0.0, width, 0.0, 2.0 * depth + 10 * dx), depth=depth, u_max=0.0,
                  c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),

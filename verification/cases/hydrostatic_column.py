@@ -35,11 +35,13 @@ def exact_tait(y, P0, gamma=7.0):
 
 def measure(method: str, variant: dict, n: int):
     long = variant["duration"] == "long"
+    if variant["jitter"] and (long or variant["sound_speed"] != "rule"):
+        return None
     if long and (n != LONG_AT or variant["sound_speed"] != "rule"):
         return None
     params = {"depth": DEPTH, "width": WIDTH, "dx": DEPTH / n, "mirror_pressure": method,
               "sound_speed": variant["sound_speed"], "t_end": T_LONG if long else T_END,
-              "series_dt": 0.05}
+              "series_dt": 0.05, "lattice_jitter": variant["jitter"]}
     if variant["sound_speed"] == "paper":
         # the paper's P0 = 1e3 Pa compresses a 1 m column by ~45 %: widen the guard's band
         params["density_band"] = 0.9
@@ -49,7 +51,8 @@ def measure(method: str, variant: dict, n: int):
     p = tait_pressure(f.rho, RHO0, P0, 7.0)
     scale = RHO0 * G * DEPTH
     p_inc, p_wc = exact_incompressible(f.y), exact_tait(f.y, P0)
-    PROFILES[(method, variant["sound_speed"], variant["duration"], n)] = (f.y.copy(), p, p_wc)
+    if not variant["jitter"]:
+        PROFILES[(method, variant["sound_speed"], variant["duration"], n)] = (f.y.copy(), p, p_wc)
     series = res.series
     return {
         "p_err_incompressible": float(np.sqrt(np.mean((p - p_inc) ** 2)) / scale),
@@ -65,9 +68,12 @@ def measure(method: str, variant: dict, n: int):
 
 
 METHODS = ("hydrostatic", "copy")
-VARIANTS = tuple({"sound_speed": c, "duration": d}
-                 for c in ("rule", "paper") for d in ("2s", "long"))
-DEFAULT = {"sound_speed": "rule", "duration": "2s"}
+JITTER = 0.02   # RMS displacement of the jittered lattice [dx]
+VARIANTS = tuple({"sound_speed": c, "duration": d, "jitter": 0.0}
+                 for c in ("rule", "paper") for d in ("2s", "long")) + (
+    {"sound_speed": "rule", "duration": "2s", "jitter": JITTER},)
+DEFAULT = {"sound_speed": "rule", "duration": "2s", "jitter": 0.0}
+JITTERED = {"sound_speed": "rule", "duration": "2s", "jitter": JITTER}
 
 THEORY = r"""
 A resting column must stay at rest with p = rho0 g (H - y).  Two errors are told apart:
@@ -102,12 +108,16 @@ EXPECTATIONS = (
            "stability: still at rest (1 % of sqrt(g H)) after 20 s", where={"duration": "long"}),
     Expect("copy", "max_speed_over_sqrt_gH", "at_most", 0.01,
            "stability: still at rest (1 % of sqrt(g H)) after 20 s", where={"duration": "long"}),
+    Expect("hydrostatic", "max_speed_over_sqrt_gH", "at_most", 0.01,
+           f"stability of the arrangement: a lattice jittered by {JITTER} dx (RMS) stays at rest "
+           "(1 % of sqrt(g H)) at t = 2 s; the perfect lattice is still by symmetry alone",
+           where=JITTERED),
 )
 
 
 def findings(df):
     out = []
-    d = df[(df["v_sound_speed"] == "rule") & (df["v_duration"] == "2s")]
+    d = df[(df["v_sound_speed"] == "rule") & (df["v_duration"] == "2s") & (df["v_jitter"] == 0.0)]
     for m in METHODS:
         s = d[d["method"] == m].sort_values("resolution")
         if s.empty:
@@ -124,6 +134,15 @@ def findings(df):
                    f"column by {100 * r['compression']:.1f} % (exact Tait column "
                    f"{100 * r['compression_exact']:.1f} %); its pressure then differs from "
                    f"rho0 g (H - y) by {100 * r['p_err_incompressible']:.1f} % of rho0 g H (L2).")
+    j = df[df["v_jitter"] > 0].sort_values(["method", "resolution"])
+    if not j.empty:
+        parts = ", ".join(f"{r.method} H/dx={int(r.resolution)}: {100 * r.max_speed_over_sqrt_gH:.2f} %"
+                          for r in j.itertuples())
+        out.append(f"lattice jittered by {JITTER} dx (RMS): max|v| at t = {T_END:g} s in % of "
+                   f"sqrt(gH): {parts}. The square lattice is not a stable arrangement of the "
+                   "scheme under the hydrostatic pressure: any disorder (a jitter, a cylinder's "
+                   "fill) seeds a rearrangement of the whole column, which the inviscid scheme "
+                   "does not damp (docs/cylinder.md, section 6).")
     long = df[df["v_duration"] == "long"]
     for r in long.itertuples():
         out.append(f"long run ({T_LONG:g} s, H/dx = {LONG_AT}, mirror pressure {r.method}): "
@@ -177,9 +196,9 @@ CASE = Case(
     expectations=EXPECTATIONS,
     measure=measure,
     theory=THEORY,
-    plot_where={"sound_speed": "rule", "duration": "2s"},
+    plot_where=DEFAULT,
     findings=findings,
     headline=("p_err_tait", DEFAULT),
     extra_plot=plot_profiles,
-    tier_variants={"quick": tuple(v for v in VARIANTS if v["duration"] == "2s")},
+    tier_variants={"quick": tuple(v for v in VARIANTS if v["duration"] == "2s" and not v["jitter"])},
 )
