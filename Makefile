@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: test verify verify-quick validate bench bench-peers performance baseline regression run run-finite run-dam-break clean-venv
+.PHONY: test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,6 +16,9 @@ STAMP_NOW := $(shell date +%Y%m%d-%H%M%S)
 RUN_ARGS ?=
 run: $(STAMP)            ## the main job: the cylinder flume, half pulse (Fig. 5a), D/dx = 8, 1.8 s
 	$(VENV)/bin/sphref run cylinder_flume $(RUN_ARGS) --out runs/cylinder_flume-$(STAMP_NOW)
+
+run-fine: $(STAMP)       ## the same flume where the cylinder is resolved, D/dx = 20, 1.8 s (about an hour, README)
+	$(VENV)/bin/sphref run cylinder_flume --set d_over_dx=20 $(RUN_ARGS) --out runs/cylinder_flume-d20-$(STAMP_NOW)
 
 run-finite: $(STAMP)     ## the same flume with the finite pulse (Fig. 5b)
 	$(VENV)/bin/sphref run cylinder_flume --set generator=finite $(RUN_ARGS) --out runs/cylinder_flume-finite-$(STAMP_NOW)
@@ -45,6 +48,10 @@ bench: $(STAMP)          ## benchmarks, JSON and summary under reports/bench/
 	mkdir -p reports/bench
 	$(PY) -m pytest benchmarks -q --benchmark-only --benchmark-json=reports/bench/benchmarks.json
 	$(PY) -m benchmarks.summary reports/bench/benchmarks.json reports/bench/README.md
+
+PROFILE_ARGS ?= --set d_over_dx=8 --steps 100
+profile: $(STAMP)        ## where a flume step's time goes (cProfile), reports/bench/profile-cylinder_flume.md
+	$(PY) -m benchmarks.profile $(PROFILE_ARGS)
 
 PEER_VENV ?= .venv-pysph
 $(PEER_VENV)/.installed:
