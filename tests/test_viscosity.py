@@ -92,3 +92,23 @@ def test_taylor_predictions(form, field, expect):
 
 def test_monaghan_alpha_matches_nu():
     assert monaghan_alpha(1e-6, 2e-5, 0.1) == pytest.approx(8e-6 / 2e-6)
+
+
+def test_a_viscous_term_of_zero_viscosity_gives_the_inviscid_bits(cloud, rng):
+    """The rates pass skips the viscous term of an inviscid scene; with one switched on at
+    mu = 0 (alpha = beta = 0) each pair adds exactly zero, so M and F keep the same bits."""
+    x, y, m, rho, h = cloud["x"], cloud["y"], cloud["m"], cloud["rho"], cloud["h"]
+    k = make_kernel("gaussian", h, 3.0)
+    box = periodic_box((0, 1), (0, 1))
+    nb = find_neighbours(x, y, k.support + 0.1 * h, box)      # with a skin, as in a run
+    n = x.size
+    u, v = rng.normal(size=n), rng.normal(size=n)
+    p_rho2 = rng.uniform(1e-3, 2e-3, size=n)
+    args = (n, x, y, m, rho, m / rho, p_rho2, u, v, u, v, u, v, nb.start, nb.index, k, box,
+            0.0, -9.81)
+    tail = (0.0, np.zeros(0), np.zeros(0), n, False)
+    off = rates_pass(*args, (FORMS["none"], 0.0, 0.0, 0.0, 0.0), *tail)
+    for form in ("morris1997", "monaghan1992"):   # (szmidt2014's mu_a mu_b / (mu_a + mu_b) is 0/0)
+        on = rates_pass(*args, (FORMS[form], 0.0, 3.0, 0.0, 0.0), *tail)
+        for a, b in zip(off[:3], on[:3]):
+            assert np.array_equal(a, b)
