@@ -4,16 +4,18 @@ from __future__ import annotations
 import numpy as np
 
 
-def square_lattice(x_range, y_range, dx: float):
+def square_lattice(x_range, y_range, dx: float, settings: str | None = None):
     """Particles at the cell centres of a square lattice of spacing ``dx`` filling the box.
 
     Returns flat arrays (x, y); the box [x0, x1] x [y0, y1] holds round((x1-x0)/dx) columns.
+    ``settings`` names the scene settings that fix the box and dx (for the error messages).
     """
     nx = int(round((x_range[1] - x_range[0]) / dx))
     ny = int(round((y_range[1] - y_range[0]) / dx))
     if nx < 1 or ny < 1:
-        raise ValueError(f"box {x_range} x {y_range} holds no particle at dx={dx}")
-    check_memory(nx * ny, dx)
+        raise ValueError(f"settings {settings or f'dx={dx:g}'}: the box {x_range} x {y_range} "
+                         f"holds no particle at dx = {dx:g} m")
+    check_memory(nx * ny, dx, settings)
     xs = x_range[0] + (np.arange(nx) + 0.5) * dx
     ys = y_range[0] + (np.arange(ny) + 0.5) * dx
     X, Y = np.meshgrid(xs, ys)
@@ -36,12 +38,14 @@ def available_memory() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-def check_memory(n: int, dx: float) -> None:
-    """Refuse, before allocating, a particle count the machine cannot hold."""
+def check_memory(n: int, dx: float, settings: str | None = None) -> None:
+    """Refuse, before allocating, a particle count the machine cannot hold; ``settings`` names
+    the scene settings that gave it (default: dx)."""
     need, free = n * BYTES_PER_PARTICLE, available_memory()
     if need > free:
         largest = dx * (need / free) ** 0.5
-        raise ValueError(f"setting dx={dx:g} m gives {n:,} particles, about {need / 2**30:.3g} GiB, "
+        raise ValueError(f"settings {settings or f'dx={dx:g}'} give {n:,} particles at "
+                         f"dx = {dx:g} m, about {need / 2**30:.3g} GiB, "
                          f"more than the {free / 2**30:.3g} GiB available: the largest dx that fits "
                          f"is about {largest:.3g} m")
 

@@ -19,19 +19,30 @@ def tait_column_density(depth_below_surface, rho0: float, P0: float, gamma: floa
     """Exact density of a resting weakly-compressible column under eq. (6).
 
     dp/dy = -rho g with p = P0 [(rho/rho0)^gamma - 1] and p = 0 at the surface integrates to
-    rho(y) = rho0 [1 + (gamma - 1) g (H - y) / c0^2]^(1/(gamma - 1)), c0^2 = gamma P0 / rho0.
+    rho(y) = rho0 [1 + (gamma - 1) g (H - y) / c0^2]^(1/(gamma - 1)), c0^2 = gamma P0 / rho0;
+    at gamma = 1 its limit rho0 exp(g (H - y) / c0^2).
     """
     c2 = gamma * P0 / rho0
-    return rho0 * (1.0 + (gamma - 1.0) * gravity * np.asarray(depth_below_surface) / c2) ** (1.0 / (gamma - 1.0))
+    d = np.asarray(depth_below_surface)
+    if gamma == 1.0:          # the limit gamma -> 1 (a linear equation of state)
+        return rho0 * np.exp(gravity * d / c2)
+    return rho0 * (1.0 + (gamma - 1.0) * gravity * d / c2) ** (1.0 / (gamma - 1.0))
 
 
 def _resting_water(x_range, y_range, surface: float, dx: float, s: dict, depth: float,
-                   u_max: float):
-    """A lattice of water at rest in hydrostatic (Tait) equilibrium below ``surface``."""
+                   u_max: float, settings: str):
+    """A lattice of water at rest in hydrostatic (Tait) equilibrium below ``surface``;
+    ``settings`` names the scene settings that fix its size (for error messages)."""
     c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], s["gravity"],
                                  depth, u_max)
-    x, y = square_lattice(x_range, y_range, dx)
-    rho = tait_column_density(surface - y, s["rho0"], P0, s["gamma"], s["gravity"])
+    x, y = square_lattice(x_range, y_range, dx, settings)
+    with np.errstate(over="ignore"):
+        rho = tait_column_density(surface - y, s["rho0"], P0, s["gamma"], s["gravity"])
+    if not np.all(np.isfinite(rho)):
+        raise ValueError(f"settings c0={s['c0']:g}, sound_speed={s['sound_speed']}, gamma="
+                         f"{s['gamma']:g}, gravity={s['gravity']:g}: the resting column has no "
+                         f"finite density (c0 = {c0:.3g} m/s against sqrt(g H) = "
+                         f"{math.sqrt(s['gravity'] * depth):.3g} m/s)")
     return Fluid.new(x, y, rho, lattice_mass(rho, dx)), c0, P0
 
 
@@ -67,7 +78,8 @@ def ring_radii(a: float, dx: float, n_rings: int):
     return radii, [int(round(2.0 * math.pi * r / dx)) for r in radii]
 
 
-def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None):
+def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None,
+                   placed_by: str | None = None):
     """The scene's cylinder (settings ``cylinder*``), and the fluid around it.
 
     ``cylinder_fill=rings`` (default): the lattice is removed within one support radius (rounded
@@ -80,7 +92,9 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None)
     ``cylinder_clearance`` dx to the surface (0.5: measured to avoid penetration at D/dx = 10;
     costs a volume of about 2 pi a clearance dx).  ``rho_of(x, y)`` gives the initial density
     of new particles (default: rho0).  A cylinder closer to a wall than one support radius is
-    refused: its virtual particles would need mirror images of their own.
+    refused: its virtual particles would need mirror images of their own.  ``placed_by`` names
+    the scene's own settings that placed the cylinder (for the error messages; default its
+    centre and diameter).
     """
     method = s.get("cylinder", "none")
     if method == "none":
@@ -90,18 +104,20 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None)
     if d <= 0.0:
         raise ValueError(f"setting cylinder_d={d:g} must be > 0 when cylinder={method}")
     xc, yc, a = s["cylinder_x"], s["cylinder_y"], 0.5 * d
+    where = placed_by or f"cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}"
+    support = (f"one support radius ({kernel.support:.4g} m = R h, h = h_over_dx dx, "
+               f"dx={dx:.4g} m)")
     for w in walls:
         gap = float(w.signed_distance(np.array([xc]), np.array([yc]), 0.0)[0]) - a
         if gap < kernel.support:
-            raise ValueError(f"settings cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}: "
-                             f"the gap {gap:g} m to the wall '{w.name}' must be at least one "
-                             f"support radius ({kernel.support:g} m)")
+            raise ValueError(f"settings {where}: the gap {gap:g} m to the wall '{w.name}' must "
+                             f"be at least {support}")
     reach = a + kernel.support
     if fluid.n and (xc - reach < fluid.x.min() - 0.5 * dx or xc + reach > fluid.x.max() + 0.5 * dx
                     or yc - reach < fluid.y.min() - 0.5 * dx or yc + reach > fluid.y.max() + 0.5 * dx):
         raise ValueError(
-            f"settings cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}: the cylinder and "
-            f"one support radius around it must lie inside the water, x in "
+            f"settings {where}: the cylinder (centre ({xc:g}, {yc:g}) m) and {support} around it "
+            f"must lie inside the water, x in "
             f"[{fluid.x.min() + reach:.4g}, {fluid.x.max() - reach:.4g}] m and y in "
             f"[{fluid.y.min() + reach:.4g}, {fluid.y.max() - reach:.4g}] m for its centre")
     cyl = make_cylinder(method, xc, yc, d, dx, kernel, s["cylinder_layers"],
@@ -130,7 +146,7 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None)
     filled = Fluid.new(x, y, rho, lattice_mass(rho, dx))
     if s.get("cylinder_fill", "rings") == "packed":
         filled = pack_near_cylinder(filled, cyl, walls, kernel, dx, n_rings + PACK_EXTRA_ROWS,
-                                    float(s["rho0"]), rho_of)
+                                    float(s["rho0"]), rho_of, placed_by=where)
     return filled, cyl
 
 
@@ -139,7 +155,8 @@ PACK_ITERATIONS = 60     # measured at D/dx = 8: std of C near the cylinder 0.02
 
 
 def pack_near_cylinder(fluid: Fluid, cyl, walls, kernel, dx: float, reach: float, rho0: float,
-                       rho_of=None, iterations: int = PACK_ITERATIONS) -> Fluid:
+                       rho_of=None, iterations: int = PACK_ITERATIONS,
+                       placed_by: str = "") -> Fluid:
     """Relax the ring fill and its seam with the lattice by particle shifting (our choice).
 
     The shifting of Lind et al. (2012, J. Comput. Phys. 231, 1499-1523), used here as a
@@ -180,7 +197,8 @@ def pack_near_cylinder(fluid: Fluid, cyl, walls, kernel, dx: float, reach: float
         d2 = np.min((x[move, None] - x[None, surface]) ** 2 + (y[move, None] - y[None, surface]) ** 2,
                     axis=1)
         if (d2 < kernel.support ** 2).any():
-            raise ValueError("setting cylinder_fill=packed: the packed region (the rings and "
+            raise ValueError(f"settings cylinder_fill=packed, {placed_by}, dx={dx:.4g}: the packed "
+                             "region (the rings and "
                              f"{PACK_EXTRA_ROWS} rows beyond) reaches the free surface; "
                              "use cylinder_fill=rings or a deeper cylinder")
     for _ in range(iterations):
@@ -226,7 +244,8 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     perfect lattice symmetry alone keeps the particles still; a jitter asks whether the
     arrangement is a stable equilibrium of the scheme.
     """
-    fluid, c0, P0 = _resting_water((0.0, width), (0.0, depth), depth, dx, s, depth, 0.0)
+    fluid, c0, P0 = _resting_water((0.0, width), (0.0, depth), depth, dx, s, depth, 0.0,
+                                   f"depth={depth:g}, width={width:g}, dx={dx:g}")
     if lattice_jitter:
         rng = np.random.default_rng(seed)
         fluid.x = fluid.x + lattice_jitter * dx * rng.standard_normal(fluid.n)
@@ -276,7 +295,8 @@ def dam_break(*, column_width, column_height, tank_length, dx, wall_slip, t_end,
         raise ValueError(f"setting column_width={column_width} must be smaller than tank_length={tank_length}")
     u_max = math.sqrt(2.0 * s["gravity"] * column_height)
     fluid, c0, P0 = _resting_water((0.0, column_width), (0.0, column_height), column_height, dx,
-                                   s, column_height, u_max)
+                                   s, column_height, u_max, f"column_width={column_width:g}, "
+                                   f"column_height={column_height:g}, dx={dx:g}")
     walls = _tank_walls(tank_length, wall_slip)
     kernel = _kernel(s, dx)
     fluid, cyl = place_cylinder(fluid, s, kernel, walls, dx, lambda x, y: tait_column_density(
@@ -306,9 +326,14 @@ def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_spe
     from .neighbours import periodic_box
     dx = width / n_across
     length = periodic_cells * dx
+    if u_max <= 0.0 and s["sound_speed"] == "rule" and s["c0"] <= 0.0:
+        drive = "body_force" if name == "poiseuille" else "lid_speed"
+        raise ValueError(f"setting {drive}=0 drives no flow, and sound_speed=rule takes c0 from "
+                         f"the flow speed: give {drive} > 0, or c0")
     c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
                                  u_max)
-    x, y = square_lattice((0.0, length), (0.0, width), dx)
+    x, y = square_lattice((0.0, length), (0.0, width), dx,
+                          f"n_across={n_across}, periodic_cells={periodic_cells}")
     rho = np.full(x.size, s["rho0"])
     fluid = Fluid.new(x, y, rho, lattice_mass(rho, dx))
     walls = [Wall.fixed("bottom", 1, 0.0, +1, "no"),
@@ -453,14 +478,16 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
     u_max = stream.U(max(t_end, t_half))  # the sound speed does not depend on a short t_end
     c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
                                  u_max)
-    x, y = square_lattice((0.0, H), (0.0, H), dx)
+    x, y = square_lattice((0.0, H), (0.0, H), dx,
+                          f"d_over_dx={d_over_dx:g}, domain_over_d={domain_over_d:g}")
     rho = np.full(x.size, s["rho0"])
     fluid = Fluid.new(x, y, rho, lattice_mass(rho, dx))
     walls = [Wall.fixed("bottom", 1, 0.0, +1, "free"), Wall.fixed("top", 1, H, -1, "free")]
     kernel = _kernel(s, dx)
     cs = {**s, "cylinder": cylinder, "cylinder_x": 0.5 * H, "cylinder_y": 0.5 * H,
           "cylinder_d": D}
-    fluid, cyl = place_cylinder(fluid, cs, kernel, walls, dx)
+    fluid, cyl = place_cylinder(fluid, cs, kernel, walls, dx, placed_by=f"cylinder_d={D:g}, "
+                                f"domain_over_d={domain_over_d:g}, d_over_dx={d_over_dx:g}")
 
     def diagnostics(f: Fluid, t: float) -> dict:
         return {"U_stream": stream.U(t), "s_stream": stream.s(t), "f_body": stream.f(t),
@@ -579,7 +606,9 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
             s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
     piston = Piston(generator, A_m, eta, n, t_d)
     u_max = max(piston.max_speed(), A_m)
-    fluid, c0, P0 = _resting_water((0.0, length), (0.0, depth), depth, dx, s, depth, u_max)
+    size = f"depth={depth:g}, length={length:g}, " + (f"d_over_dx={d_over_dx:g}" if d_over_dx
+                                                       else f"dx={dx:g}")
+    fluid, c0, P0 = _resting_water((0.0, length), (0.0, depth), depth, dx, s, depth, u_max, size)
     walls = [piston_wall(piston, 0.0, piston_slip), Wall.fixed("right", 0, length, -1, wall_slip),
              Wall.fixed("bottom", 1, 0.0, +1, wall_slip)]
     kernel = _kernel(s, dx)
@@ -587,10 +616,13 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
           "cylinder_d": cylinder_d}
     if cylinder_x - 0.5 * cylinder_d - piston.max_displacement() < kernel.support and \
             cs["cylinder"] != "none":
-        raise ValueError(f"setting cylinder_x={cylinder_x:g}: the plate's stroke "
-                         f"({piston.max_displacement():.3g} m) would reach the cylinder")
+        raise ValueError(f"settings cylinder_x={cylinder_x:g}, cylinder_d={cylinder_d:g}: the "
+                         f"plate's stroke ({piston.max_displacement():.3g} m, from generator="
+                         f"{generator}, A_m={A_m:g}, eta={eta:g}, n={n:g}, t_d={t_d:g}) would "
+                         f"reach the cylinder")
     fluid, cyl = place_cylinder(fluid, cs, kernel, walls, dx, lambda x, y: tait_column_density(
-        depth - y, s["rho0"], P0, s["gamma"], s["gravity"]))
+        depth - y, s["rho0"], P0, s["gamma"], s["gravity"]), placed_by=f"cylinder_x={cylinder_x:g}, "
+        f"cylinder_gap={cylinder_gap:g}, cylinder_d={cylinder_d:g}, {size}")
     gauges = tuple(float(x) for x in gauges)
     g = s["gravity"]
     h = s["h_over_dx"] * dx

@@ -30,7 +30,9 @@ def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, grav
     if setting == "rule":
         c = 10.0 * max(math.sqrt(gravity * depth), u_max)
         if c <= 0.0:
-            raise ValueError("sound_speed=rule needs a depth or a flow speed; give c0 instead")
+            raise ValueError(f"settings sound_speed=rule, c0=0, gravity={gravity:g}: the rule "
+                             f"c0 = 10 max(sqrt(g H), U_max) gives 0 (depth {depth:g} m, flow "
+                             f"speed {u_max:g} m/s); give c0 > 0")
         return c, reference_pressure(c, rho0, gamma)
     raise ValueError(f"sound_speed={setting!r} is unknown; allowed: rule, paper")
 
