@@ -40,12 +40,12 @@ def commit() -> str:
 
 
 def profile(scene_name: str, params: dict, steps: int, threads: int):
+    load_before = os.getloadavg()[0]       # before this process adds its own load
     scene = build_scene(scene_name, params)
     runner = Runner(scene)
     warm = runner.run(t_end=WARM_UP, progress=False)
     solver, fluid, t, dt = runner.solver, warm.fluid, warm.t, warm.dt_last
     numba.set_num_threads(threads)
-    load_before = os.getloadavg()[0]
     prof = cProfile.Profile()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     prof.enable()
@@ -76,7 +76,8 @@ def main(argv=None) -> int:
     settings = " ".join(f"--set {s}" for s in args.set)
     lines = [f"# Profile: {args.scene} {settings}".rstrip(), "",
              f"- {'valid' if quiet else 'NOT VALID: the machine was not quiet'}: load average "
-             f"{load0:.2f} before, {load1:.2f} after (quiet: at most {QUIET_LOAD})",
+             f"{load0:.2f} at the start, {load1:.2f} at the end, this process included (quiet: "
+             f"at most {QUIET_LOAD} at the start)",
              f"- commit {commit()}, {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, {os.cpu_count()} "
              f"logical CPUs, {args.threads} numba threads, CPU time / wall time {cpu / wall:.2f}",
              f"- {fluid.n:,} fluid particles, {args.steps} steps after a {WARM_UP:g} s warm-up: "
