@@ -1,0 +1,71 @@
+"""Fault test (issue 15): a run killed with SIGKILL at a random moment and resumed writes the
+same files as an uninterrupted run, every one of them (series, p(theta), snapshots, the
+checkpoint, scene.toml, the status less its wall time), with no half-written file left over."""
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SPHREF = [sys.executable, "-c", "import sys; from sphref.cli import main; sys.exit(main())"]
+RUNS = {   # small runs of a few hundred steps, with snapshots and checkpoints on the way
+    "hydrostatic_column": ["--set", "dx=0.05", "--set", "output_dt=0.02", "--t-end", "0.12"],
+    "cylinder_stream": ["--set", "d_over_dx=8", "--set", "domain_over_d=4", "--set",
+                        "output_dt=0.004", "--t-end", "0.024"],
+}
+IGNORED = {".lock"}            # the lock file is the live process's, not an output
+
+
+def run(args, cwd, **kw):
+    return subprocess.run(SPHREF + args, cwd=cwd, capture_output=True, text=True, **kw)
+
+
+def files(root: Path) -> dict:
+    return {p.relative_to(root).as_posix(): p for p in sorted(root.rglob("*"))
+            if p.is_file() and p.name not in IGNORED}
+
+
+def same(a: Path, b: Path) -> bool:
+    if a.suffix == ".npz":
+        with np.load(a) as x, np.load(b) as y:
+            return sorted(x.files) == sorted(y.files) and all(
+                np.array_equal(x[k], y[k]) for k in x.files)
+    if a.name == "status.json":
+        strip = lambda p: {k: v for k, v in json.loads(p.read_text()).items()  # noqa: E731
+                           if k != "wall_s"}
+        return strip(a) == strip(b)
+    return a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize("name,seed", [("hydrostatic_column", 0), ("cylinder_stream", 1),
+                                       ("cylinder_stream", 2)])
+def test_a_run_killed_at_a_random_moment_resumes_to_the_same_files(tmp_path, name, seed):
+    args = ["run", name, *RUNS[name], "--quiet", "--no-plots"]
+    t0 = time.perf_counter()
+    ref = run(args + ["--out", "ref"], tmp_path)
+    assert ref.returncode == 0, ref.stderr
+    wall = time.perf_counter() - t0
+    proc = subprocess.Popen(SPHREF + args + ["--out", "killed"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    killed = tmp_path / "killed"
+    while not (killed / "checkpoint.npz").exists() and proc.poll() is None:
+        time.sleep(0.01)                   # resume needs the first checkpoint
+    rest = max(wall - (time.perf_counter() - t0 - wall), 0.05)
+    time.sleep(np.random.default_rng(seed).uniform(0.0, 0.9) * rest)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    status = json.loads((killed / "status.json").read_text())
+    print(f"{name} seed {seed}: killed at t = {status['t']:.4g} s, step {status['step']}, "
+          f"state {status['state']}, exit {proc.returncode}")
+    assert proc.returncode == -signal.SIGKILL, "the run ended before the kill: nothing was tested"
+    back = run(["resume", "killed", "--quiet"], tmp_path)
+    assert back.returncode == 0, back.stderr
+    want, got = files(tmp_path / "ref"), files(killed)
+    assert sorted(got) == sorted(want), "files differ: " + str(set(got) ^ set(want))
+    for rel, path in want.items():
+        assert same(path, got[rel]), f"{rel} differs after a kill at seed {seed}"
+    assert not [p for p in killed.rglob("*") if ".tmp" in p.name]
