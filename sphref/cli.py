@@ -140,6 +140,12 @@ def main(argv=None) -> int:
     except (ValueError, FileExistsError, FileNotFoundError) as err:
         print(f"sphref: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:          # disk full, permissions, ...: what the system refused
+        where = f" ({err.filename})" if err.filename else ""
+        print(f"sphref: error: the system refused a file operation{where}: "
+              f"{err.strerror or err}; the run directory keeps its last checkpoint and status",
+              file=sys.stderr)
+        return 4
     except InstabilityError as err:
         print(f"sphref: {err}; the last good state is in last_good.npz and "
               f"snapshots/last_good.* of the run directory", file=sys.stderr)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import signal
 import threading
@@ -327,6 +328,12 @@ class Runner:
         aside and removed only once the new run directory has been written."""
         d = self.run_dir
         old = None
+        if d.is_symlink():
+            raise FileExistsError(f"--out {d} is a symbolic link (to {os.readlink(d)}); give the "
+                                  f"path of a directory, not of a link")
+        for parent in d.parents:
+            if parent.exists() and not parent.is_dir():
+                raise FileExistsError(f"--out {d} lies under {parent}, which is a file")
         if d.exists() and not d.is_dir():
             raise FileExistsError(f"--out {d} is a file, not a directory")
         if d.exists() and any(d.iterdir()):

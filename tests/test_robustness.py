@@ -229,3 +229,49 @@ def test_resume_refuses_a_checkpoint_of_other_parameters(run_dir, capsys):
     toml.write_text(toml.read_text().replace("xsph_eps = 0.5", "xsph_eps = 0.25"))
     code, _, err = run_cli(capsys, "resume", str(run_dir), "--t-end", "0.02", "--quiet")
     assert code == 2 and "other parameters" in err
+
+
+@pytest.mark.parametrize("target", ["dangling", "directory"])
+def test_out_that_is_a_symbolic_link_is_refused(tmp_path, capsys, target):
+    real = tmp_path / "real"
+    if target == "directory":
+        real.mkdir()
+        (real / "keep.txt").write_text("data")
+    link = tmp_path / "link"
+    link.symlink_to(real)
+    before = tree_hash(tmp_path)
+    code, _, err = run_cli(capsys, *RUN, "--out", str(link), "--force")
+    assert code == 2 and "symbolic link" in err and tree_hash(tmp_path) == before
+
+
+def test_out_under_a_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("data")
+    code, _, err = run_cli(capsys, *RUN, "--out", str(f / "sub"))
+    assert code == 2 and "which is a file" in err and f.read_text() == "data"
+
+
+def test_a_full_disk_is_one_line_with_the_file_and_the_checkpoint_kept(tmp_path, capsys,
+                                                                       monkeypatch):
+    import errno
+
+    import numpy as np
+
+    from sphref import io
+    out = tmp_path / "run"
+    real_savez, calls = np.savez, []
+
+    def savez(path, *a, **kw):            # the second snapshot finds the disk full
+        calls.append(path)
+        if "snap_00001" in str(path):
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        return real_savez(path, *a, **kw)
+
+    monkeypatch.setattr(io.np, "savez", savez)
+    code, _, err = run_cli(capsys, "run", "dam_break", "--set", "dx=0.0146", "--set",
+                           "output_dt=0.004", "--t-end", "0.01", "--quiet", "--no-plots",
+                           "--out", str(out))
+    assert code == 4, err
+    assert err.count("\n") == 1 and "No space left on device" in err and "snap_00001" in err
+    with np.load(out / "checkpoint.npz") as ck:       # the last checkpoint is whole
+        assert ck["x"].size > 0
