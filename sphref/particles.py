@@ -13,7 +13,6 @@ class Kind(IntEnum):
     FLUID = 0
     WALL_MIRROR = 1     # mirror of a fluid particle across a fixed straight wall (Fig. 1)
     PISTON_MIRROR = 2   # mirror across a moving wall
-    CYLINDER = 3        # virtual particle of the cylinder boundary (eq. 31)
 
 
 @dataclass

@@ -18,6 +18,7 @@ from .cylinder import PRESSURES as CYLINDER_PRESSURES
 from .kernels import KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
+from .walls import MIRROR_PRESSURES, WALL_CROSSINGS
 
 
 @dataclass(frozen=True)
@@ -129,10 +130,10 @@ SOLVER_PARAMS = (
           choices=("fluid", "cylinder")),
     Param("mirror_pressure", "hydrostatic", "-",
           "pressure of wall mirrors: hydrostatic (default) or copy (the paper's words)",
-          choices=("hydrostatic", "copy")),
+          choices=MIRROR_PRESSURES),
     Param("wall_crossing", "reflect", "-",
           "a particle that crosses a mirror wall is reflected back (reflect) or stops the run (stop)",
-          choices=("reflect", "stop")),
+          choices=WALL_CROSSINGS),
     Param("density_band", 0.2, "-", "the run stops when |rho/rho0 - 1| exceeds this", 1e-4, 1.0),
     Param("reorder_every", 50, "steps", "re-sort particles by cell for memory locality; 0 = never",
           0, 100000),
@@ -198,7 +199,6 @@ class Scene:
     walls: list
     box: Box = OPEN
     domain: tuple = (-math.inf, math.inf, -math.inf, math.inf)
-    depth: float = 0.0           # water depth H for the sound-speed rule [m]
     u_max: float = 0.0           # largest expected flow speed [m/s]
     c0: float = 0.0              # resolved sound speed [m/s]
     P0: float = 0.0              # resolved Tait reference pressure [Pa]
@@ -208,7 +208,6 @@ class Scene:
     body_ramp: Callable | None = None     # b(t) = body_force * body_ramp(t), 0 <= ramp <= 1
     cylinder: Any = None                  # sphref.cylinder.Cylinder, or None
     terms: list = field(default_factory=list)
-    resolved: dict = field(default_factory=dict)
 
     @property
     def dx(self) -> float:

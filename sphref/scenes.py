@@ -268,7 +268,7 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     params = dict(depth=depth, width=width, dx=dx, wall_slip=wall_slip, t_end=t_end,
                   lattice_jitter=lattice_jitter, seed=seed, **s)
     return Scene("hydrostatic_column", params, fluid, kernel, walls,
-                 domain=(0.0, width, 0.0, 2.0 * depth + 10 * dx), depth=depth, u_max=0.0,
+                 domain=(0.0, width, 0.0, 2.0 * depth + 10 * dx), u_max=0.0,
                  c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
                  diagnostics=diagnostics, terms=_terms(s, walls) + _cylinder_term(s),
                  cylinder=cyl)
@@ -313,7 +313,7 @@ def dam_break(*, column_width, column_height, tank_length, dx, wall_slip, t_end,
                   tank_length=tank_length, dx=dx, wall_slip=wall_slip, t_end=t_end, **s)
     return Scene("dam_break", params, fluid, kernel, walls,
                  # the tank is open at the top; the guard's box reaches 10 column heights
-                 domain=(0.0, tank_length, 0.0, 10.0 * column_height), depth=column_height,
+                 domain=(0.0, tank_length, 0.0, 10.0 * column_height),
                  u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
                  diagnostics=diagnostics, terms=_terms(s, walls) + _cylinder_term(s),
                  cylinder=cyl)
@@ -342,7 +342,7 @@ def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_spe
                   dx=dx, **s)
     return Scene(name, params, fluid, _kernel(s, dx), walls,
                  box=periodic_box((0.0, length), None), domain=(0.0, length, 0.0, width),
-                 depth=0.0, u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(body_x, 0.0),
+                 u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(body_x, 0.0),
                  diagnostics=diagnostics, terms=_terms(s, walls) + [f"body force ({body_x:g}, 0)"])
 
 
@@ -496,7 +496,7 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
     params = dict(cylinder_d=D, d_over_dx=d_over_dx, domain_over_d=domain_over_d, f0=f0,
                   t_end=t_end, dx=dx, **{**s, "cylinder": cylinder})
     sc = Scene("cylinder_stream", params, fluid, kernel, walls,
-               box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H), depth=0.0,
+               box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H),
                u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
                diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl,
                terms=_terms(cs, walls) + _cylinder_term(cs) + [f"body force f0 = {f0:g} m/s^2 "
@@ -646,7 +646,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
                   cylinder_d=cylinder_d, cylinder_x=cylinder_x, cylinder_gap=cylinder_gap,
                   gauges=gauges, gauge_method=gauge_method, preset=preset, t_end=t_end, **s)
     sc = Scene("cylinder_flume", params, fluid, kernel, walls,
-               domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth), depth=depth,
+               domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth),
                u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
                diagnostics=diagnostics, cylinder=cyl,
                terms=_terms(cs, walls) + _cylinder_term(cs)
