@@ -39,3 +39,28 @@ def test_every_listed_function_names_its_equation():
             assert any(f"eq. ({e})" in doc for e in eqs), (dotted, eqs)
             seen += 1
     assert seen >= 20
+
+
+def test_every_function_that_names_an_equation_is_listed():
+    """The other direction: a function of sphref/ whose docstring's first line cites Eq. (n)
+    appears in docs/equations.md (by its dotted name, or by its bare name in the row of n)."""
+    import ast
+    listed = {}
+    for line in DOC.read_text().splitlines():
+        if line.startswith("| (") and "|---" not in line:
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            for e in re.findall(r"\((\d+)\)", cells[0]):
+                listed.setdefault(e, set()).update(re.findall(r"`(?:sphref\.[\w.]+\.)?(\w+)`?",
+                                                              cells[2]))
+    missing = []
+    for path in sorted((DOC.parent.parent / "sphref").rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if not isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+                continue
+            doc = ast.get_docstring(node)
+            first = doc.splitlines()[0] if doc else ""
+            for e in re.findall(r"Eq\. \((\d+)\)", first):
+                if node.name not in listed.get(e, set()):
+                    missing.append(f"{path.name}:{node.name} cites Eq. ({e})")
+    assert not missing, "not in docs/equations.md: " + "; ".join(missing)
