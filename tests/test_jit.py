@@ -26,6 +26,17 @@ out = dict(index=nb.index.tolist(), start=nb.start.tolist(),
            rho=op.summation_density(nb, x, y, m, k, box).tolist(),
            grad=op.gradient_corrected(nb, x, y, m, rho, f, k, box).tolist(),
            div=op.divergence(nb, x, y, m, rho, f, x, k, box, form=21).tolist())
+from sphref.integrator import rates_pass, velocity_pass
+from sphref.viscosity import FORMS
+u, v = np.cos(2 * y), 0.3 * x
+V = m / rho
+Gu, Gv, gx, gy = velocity_pass(x.size, x, y, m, rho, V, u, v, nb.start, nb.index, k, box, 0.5,
+                               x.size, True)
+M, Fx, Fy, grads = rates_pass(x.size, x, y, m, rho, V, 1e-3 * rho, Gu, Gv, u, v, u, v, nb.start,
+                              nb.index, k, box, 0.0, -9.81, (FORMS["morris1997"], 1e-3, 10.0,
+                              0.0, 0.0), 0.1, gx, gy, x.size, True)
+out.update(G=np.concatenate([Gu, Gv, gx, gy]).tolist(),
+           rates=np.concatenate([M, Fx, Fy, grads.ravel()]).tolist())
 json.dump(out, sys.stdout)
 """
 
@@ -41,5 +52,5 @@ def run(disable: bool):
 def test_jit_matches_plain_python():
     jit, plain = run(False), run(True)
     assert jit["index"] == plain["index"] and jit["start"] == plain["start"]
-    for key in ("rho", "grad", "div"):
+    for key in ("rho", "grad", "div", "G", "rates"):
         assert np.allclose(jit[key], plain[key], rtol=1e-12, atol=1e-12), key
