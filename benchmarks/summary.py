@@ -13,6 +13,18 @@ from pathlib import Path
 import numpy as np
 
 
+def machine_state(mach: dict) -> str:
+    """One line on whether the machine was quiet (benchmarks/conftest.py records it)."""
+    if "quiet" not in mach:
+        return "Machine state: not recorded."
+    verdict = "valid: the machine was quiet" if mach["quiet"] else \
+        "NOT VALID: the machine was not quiet when the benchmarks started"
+    cpu = mach.get("cpu_over_wall")
+    return (f"Machine state: {verdict} (load average {mach['load_average_start']:.2f} at the "
+            f"start, {mach['load_average_end']:.2f} at the end; CPU time over wall time of the "
+            f"session {cpu:.2f})." if cpu is not None else f"Machine state: {verdict}.")
+
+
 def summarise(data: dict) -> str:
     groups = defaultdict(list)
     for b in data["benchmarks"]:
@@ -27,7 +39,8 @@ def summarise(data: dict) -> str:
              f"Machine: {mach.get('cpu', {}).get('brand_raw', '?')}, "
              f"{mach.get('cpu', {}).get('count', '?')} logical CPUs; "
              f"date {data.get('datetime', '?')}; commit {data.get('commit_info', {}).get('id', '?')[:10]}.",
-             "", "Median of the rounds; rate = particles (or particle-steps) per second.", "",
+             "", machine_state(mach), "",
+             "Median of the rounds; rate = particles (or particle-steps) per second.", "",
              "| suite | phase | N | median time [s] | rate [1/s] | extra |",
              "|---|---|---|---|---|---|"]
     fits = []
