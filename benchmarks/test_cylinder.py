@@ -15,10 +15,13 @@ from sphref.run import Runner
 from sphref.scene import build_scene
 
 
-@pytest.mark.parametrize("method", ["eq31", "adami2012", "monaghan_kajtar2009"])
+@pytest.mark.parametrize("method", sorted(BOUNDARIES))
 def test_cylinder_boundary_per_stage(benchmark, method):
-    """One stage's cylinder work (eq. 31 solve or extrapolation, sums at the surface) at D/dx = 40."""
-    sc = build_scene("cylinder_stream", {"cylinder": method, "d_over_dx": 40})
+    """One stage's cylinder work (the method's state: eq. 31 solve, extrapolation or mirror-point
+    fits, sums at the surface) at D/dx = 40, with the fill each method accepts."""
+    fill = "packed" if BOUNDARIES[method].layout == "rings" else "rings"
+    sc = build_scene("cylinder_stream", {"cylinder": method, "d_over_dx": 40,
+                                         "cylinder_fill": fill})
     sol = Solver(sc)
     fluid = sc.fluid
     hood = sol.neighbourhood(fluid, 0.0)
@@ -84,6 +87,7 @@ def test_step_cylinder_flume(benchmark, d_over_dx):
     fluid = sc.fluid
     dt = 1e-5
     sol.step(fluid, 0.0, dt)
-    benchmark.extra_info.update(particles=fluid.n, phase=f"step: cylinder flume (eq31), D/dx = {d_over_dx}",
+    benchmark.extra_info.update(particles=fluid.n, phase=f"step: cylinder flume ({sc.params['cylinder']}), "
+                                f"D/dx = {d_over_dx}",
                                 run_particle_steps_per_s=fluid.n * steps / wall, **shares)
     benchmark(sol.step, fluid, 0.0, dt)
