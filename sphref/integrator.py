@@ -306,6 +306,13 @@ class Solver:
                              w_ref=hood.w_ref, t_ref=hood.t_ref, at_surface=hood.at_surface,
                              at_virtual=hood.at_virtual, at_mirror=hood.at_mirror)
 
+    def mutable_state(self) -> tuple:
+        """What a step changes in the solver itself: the kept list and the counters."""
+        return self.hood, self.reflections, self.rebuilds, self.cylinder_reflections
+
+    def restore_state(self, state: tuple) -> None:
+        self.hood, self.reflections, self.rebuilds, self.cylinder_reflections = state
+
     def invalidate(self) -> None:
         """Forget the kept neighbourhood (after a reorder: its indices no longer hold)."""
         self.hood = None

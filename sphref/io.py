@@ -86,27 +86,64 @@ def write_snapshot(run_dir: Path, index: int, t: float, step: int, fluid: Fluid,
     return d / f"{stem}.npz"
 
 
+def drop_snapshot_index_after(run_dir: Path, step: int) -> None:
+    """Keep the snapshot index's rows up to ``step`` (a resume writes the later ones again),
+    rewritten atomically; the rows' text is kept as it was written."""
+    path = Path(run_dir) / SNAPSHOT_DIR / "index.csv"
+    if not path.exists():
+        return
+    head, *rows = path.read_text().splitlines(keepends=True)
+    kept = [r for r in rows if int(r.split(",")[1]) <= step]
+    if len(kept) < len(rows):
+        tmp = path.with_suffix(".tmp.csv")
+        tmp.write_text(head + "".join(kept))
+        tmp.replace(path)
+
+
 def write_checkpoint(path: Path, fluid: Fluid, clock: dict) -> None:
     tmp = Path(path).with_suffix(".tmp.npz")
     np.savez(tmp, **fluid.arrays(), **{f"clock_{k}": v for k, v in clock.items()})
     tmp.replace(path)
 
 
-def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
-    """The fluid and clock of a checkpoint; a missing, truncated or corrupted file is a clear
-    error (ValueError naming the file), never a traceback."""
+def read_arrays(path: Path, what: str) -> dict:
+    """Every array of an ``.npz`` file; a missing, truncated or corrupted file is a clear error
+    (ValueError naming the file and what it is), never a traceback."""
     import zipfile
     try:
         with np.load(path) as z:
-            fluid = Fluid(**{k: z[k].copy() for k in ("x", "y", "u", "v", "rho", "m", "pid")})
-            clock = {k[6:]: (z[k].item() if z[k].ndim == 0 else z[k].copy())
-                     for k in z.files if k.startswith("clock_")}
+            return {k: z[k].copy() for k in z.files}
     except FileNotFoundError:
-        raise ValueError(f"checkpoint {path} is missing: the run wrote none yet") from None
+        raise ValueError(f"{what} {path} is missing") from None
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
-        raise ValueError(f"checkpoint {path} is damaged or incomplete ({type(err).__name__}: "
-                         f"{err}); last_good.npz beside it, if there, holds the last good "
+        raise ValueError(f"{what} {path} is damaged or incomplete ({type(err).__name__}: "
+                         f"{err})") from None
+
+
+def read_snapshot(path: Path) -> dict:
+    """A snapshot's fields (x, y, u, v, rho, p, ...) and its t and step."""
+    z = read_arrays(path, "snapshot")
+    if not {"x", "y", "u", "v", "t"} <= set(z):
+        raise ValueError(f"snapshot {path} lacks fields: not a sphref snapshot")
+    return z
+
+
+def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
+    """The fluid and clock of a checkpoint; a missing, truncated or corrupted file is a clear
+    error (ValueError naming the file), never a traceback."""
+    if not Path(path).exists():
+        raise ValueError(f"checkpoint {path} is missing: the run wrote none yet")
+    try:
+        z = read_arrays(path, "checkpoint")
+    except ValueError as err:
+        raise ValueError(f"{err}; last_good.npz beside it, if there, holds the last good "
                          f"state") from None
+    missing = [k for k in ("x", "y", "u", "v", "rho", "m", "pid") if k not in z]
+    if missing:
+        raise ValueError(f"checkpoint {path} lacks {', '.join(missing)}: not a sphref checkpoint")
+    fluid = Fluid(**{k: z[k] for k in ("x", "y", "u", "v", "rho", "m", "pid")})
+    clock = {k[6:]: (v.item() if v.ndim == 0 else v) for k, v in z.items()
+             if k.startswith("clock_")}
     if "t" not in clock or "step" not in clock:
         raise ValueError(f"checkpoint {path} has no clock: not a sphref checkpoint")
     return fluid, clock

@@ -47,7 +47,8 @@ def plot_snapshots(run_dir: Path, max_panels: int = 6, arrows: int = 40) -> Path
     snaps = snaps[snaps["file"] != "last_good"].drop_duplicates("file", keep="last")
     pick = np.unique(np.linspace(0, len(snaps) - 1, min(max_panels, len(snaps))).round().astype(int))
     plt = _plt()
-    data = [np.load(run_dir / io.SNAPSHOT_DIR / f"{snaps.iloc[i]['file']}.npz") for i in pick]
+    data = [io.read_snapshot(run_dir / io.SNAPSHOT_DIR / f"{snaps.iloc[i]['file']}.npz")
+            for i in pick]
     xs = np.concatenate([d["x"] for d in data])
     ys = np.concatenate([d["y"] for d in data])
     aspect = (xs.max() - xs.min()) / max(ys.max() - ys.min(), 1e-12)

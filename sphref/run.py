@@ -1,6 +1,7 @@
 """The run loop: time steps, the stability guard, the series, snapshots and checkpoints."""
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import shutil
@@ -59,8 +60,13 @@ class RunResult:
     series: pd.DataFrame
     wall_s: float
     dt_last: float
-    clock: dict  # where to continue: runner.run(t_end, result.fluid, result.clock)
+    clock: dict  # where to continue: runner.run(t_end, result.carry, result.clock)
     cylinder_pressure: pd.DataFrame | None = None  # (t, step, theta_deg, p) of this call's rows
+    carry: Fluid | None = None  # the state ``clock`` continues from (see ``Runner.run``)
+
+    def __post_init__(self):
+        if self.carry is None:
+            self.carry = self.fluid
 
 
 def declared_params(scene) -> dict:
@@ -95,6 +101,7 @@ class Runner:
                              f"{MIN_PARTICLES} are needed (dx too large for the domain?)")
         self.solver = Solver(scene)
         self._warned_force = False
+        self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
         self._lock = None     # the run directory's lock, held from start or resume to the end
         self.run_dir = Path(run_dir) if run_dir else None
         s = scene.params
@@ -246,6 +253,7 @@ class Runner:
                                  f"settings; no last_good state was written") from None
         self._interrupt = False
         old_handler = self._catch_ctrl_c()
+        carry = None   # (state, clock) of the last full step when the run lands on t_end
         try:
             while True:
                 if self._interrupt:
@@ -259,27 +267,20 @@ class Runner:
                 due = t >= next_out - 1e-12
                 if due or at_end:
                     next_out += self.output_dt if due else 0.0
-                    clock = {"t": t, "step": step, "next_output": next_out,
-                             "next_series": next_ser, "snapshot": snap + 1,
-                             "reflections": self.solver.reflections,
-                             "rebuilds": self.solver.rebuilds,
-                             "cylinder_reflections": self.solver.cylinder_reflections,
-                             **self.kept_list()}
+                    clock = self.clock(t, step, next_out, next_ser, snap + 1)
                     self.write_outputs(fluid, t, step, snap, clock, rows)
                     rows = []
                     snap += 1
                 if at_end:
                     break
                 dt = self.time_step(fluid)
-                new = self.solver.step(fluid, t, dt)
+                if t + dt > t_end + 1e-12:     # the last step would pass t_end: land on it
+                    carry = (fluid, self.clock(t, step, next_out, next_ser, snap, end_t=t_end))
+                    fluid, dt = self.land(*carry, t_end, rows, kept), t_end - t
+                    t, step, rows = t_end, step + 1, []
+                    break
+                fluid = self.advance(fluid, t, step, dt)
                 step += 1
-                self.check(new, step, t + dt)
-                if self.solver.density_filter == "reinit" and self.solver.reinit_every and \
-                        step % self.solver.reinit_every == 0:
-                    self.solver.reinitialise(new, t + dt)
-                if self.reorder_every and step % self.reorder_every == 0:
-                    self.solver.sort_for_locality(new)
-                fluid = new
                 t += dt
                 if bar is not None:
                     bar.update(round(min(t, t_end), 12) - bar.n)
@@ -289,14 +290,15 @@ class Runner:
             if self.run_dir is not None:     # keep what was done: a checkpoint at this state
                 self.append_series(rows)
                 io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
-                                    {"t": t, "step": step, "next_output": next_out,
-                                     "next_series": next_ser, "snapshot": snap,
-                                     "reflections": self.solver.reflections,
-                                     "rebuilds": self.solver.rebuilds,
-                                     "cylinder_reflections": self.solver.cylinder_reflections,
-                                     **self.kept_list()})
+                                    self.clock(t, step, next_out, next_ser, snap))
                 io.write_status(self.run_dir, state="interrupted", t=t, step=step)
             raise Interrupted(t, step, self.run_dir) from None
+        except OSError as err:           # disk full, permissions: say so in the status if it can
+            if self.run_dir is not None:
+                with contextlib.suppress(OSError):
+                    io.write_status(self.run_dir, state="failed", t=t, step=step,
+                                    message=f"{type(err).__name__}: {err}")
+            raise
         except InstabilityError as err:
             if self.run_dir is not None:
                 self.write_failure(fluid, t, step, err, rows)
@@ -308,18 +310,62 @@ class Runner:
                 signal.signal(signal.SIGINT, old_handler)
             numba.set_num_threads(threads_before)
             if bar is not None:
+                bar.update(round(min(t, t_end), 12) - bar.n)
                 bar.close()
             self.release_lock()
         wall = time.perf_counter() - wall0
         if self.run_dir is not None:
             io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
         series, pressure = self.collected(kept)
-        clock = {"t": t, "step": step, "next_output": next_out, "next_series": next_ser,
-                 "snapshot": snap, "reflections": self.solver.reflections,
-                             "rebuilds": self.solver.rebuilds,
-                             "cylinder_reflections": self.solver.cylinder_reflections,
-                             **self.kept_list()}
-        return RunResult(fluid, t, step, series, wall, dt, clock, pressure)
+        if carry is None:
+            carry = (fluid, self.clock(t, step, next_out, next_ser, snap))
+        return RunResult(fluid, t, step, series, wall, dt, carry[1], pressure, carry[0])
+
+    def advance(self, fluid: Fluid, t: float, step: int, dt: float) -> Fluid:
+        """One step of eqs. (54)-(55) from (t, step), checked, with eq. (53) and the reorder
+        where they fall due."""
+        new = self.solver.step(fluid, t, dt)
+        self.check(new, step + 1, t + dt)
+        if self.solver.density_filter == "reinit" and self.solver.reinit_every and \
+                (step + 1) % self.solver.reinit_every == 0:
+            self.solver.reinitialise(new, t + dt)
+        if self.reorder_every and (step + 1) % self.reorder_every == 0:
+            self.solver.sort_for_locality(new)
+        return new
+
+    def land(self, fluid: Fluid, clock: dict, t_end: float, rows: list, kept: list) -> Fluid:
+        """The shortened last step onto t_end exactly, and the run's end outputs there.
+
+        Series, snapshot and status say t_end. The run's own trajectory stays the sequence of
+        full steps: the checkpoint holds the state of the last full step (its clock carries
+        ``end_t``), and the solver's kept list and counters are put back as they were before
+        the shortened step, so that extending the run (``resume --t-end``, or
+        ``runner.run(t2, result.carry, result.clock)``) gives the bits of a run straight to the
+        later time; the rows of the shortened step (its step number is past the checkpoint's)
+        are dropped on resume, as every row after a checkpoint is.
+        """
+        t, step, snap = float(clock["t"]), int(clock["step"]), int(clock["snapshot"])
+        kept_state = self.solver.mutable_state()
+        landed = self.advance(fluid, t, step, t_end - t)
+        rows.append(self.series_row(landed, t_end, step + 1, t_end - t))
+        kept.append(rows[-1])
+        self.solver.restore_state(kept_state)
+        if self.run_dir is not None:
+            self.append_series(rows)
+            io.write_snapshot(self.run_dir, snap, t_end, step + 1, landed, self.pressure(landed))
+            io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
+                                {**clock, "params_hash": self.params_hash})
+        return landed
+
+    def clock(self, t: float, step: int, next_out: float, next_ser: float, snapshot: int,
+              **extra) -> dict:
+        """Where a run continues from (t, step): the next output and series times, the next
+        snapshot's number, the solver's counters and its kept neighbour list."""
+        return {"t": t, "step": step, "next_output": next_out, "next_series": next_ser,
+                "snapshot": snapshot, "reflections": self.solver.reflections,
+                "rebuilds": self.solver.rebuilds,
+                "cylinder_reflections": self.solver.cylinder_reflections,
+                **self.kept_list(), **extra}
 
     # -- run directory -----------------------------------------------------------------------
     def start(self, force: bool = False) -> None:
@@ -398,7 +444,7 @@ class Runner:
         self.append_series(rows)
         io.write_snapshot(self.run_dir, snap, t, step, fluid, self.pressure(fluid))
         io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
-                            {**clock, "params_hash": io.params_hash(declared_params(self.scene))})
+                            {**clock, "params_hash": self.params_hash})
         io.write_status(self.run_dir, state="running", t=t, step=step)
 
     def write_failure(self, fluid, t, step, err, rows) -> None:
@@ -406,9 +452,7 @@ class Runner:
         self.append_series(rows)
         io.write_snapshot(self.run_dir, -1, t, step, fluid, self.pressure(fluid), name="last_good")
         io.write_checkpoint(self.run_dir / "last_good.npz", fluid,
-                            {"t": t, "step": step, "next_output": t, "next_series": t,
-                             "snapshot": -1, "reflections": self.solver.reflections,
-                             "rebuilds": self.solver.rebuilds})
+                            self.clock(t, step, t, t, -1))
         io.write_status(self.run_dir, state="unstable", message=str(err), step=err.step, t=err.t,
                         particles=err.particles[:100].tolist(), last_good_t=t, last_good_step=step)
 
@@ -434,8 +478,9 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
     if t_end < min(float(clock["t"]), scene.t_end) - 1e-12:
         raise ValueError(f"resume --t-end {t_end:g} s is before the checkpoint of {run_dir} "
                          f"(t = {clock['t']:.6g} s); nothing was changed")
-    if t_end <= float(clock["t"]) + 1e-12:
-        raise RunComplete(f"the run in {run_dir} is complete at t = {clock['t']:.6g} s; "
+    reached = float(clock.get("end_t", clock["t"]))   # end_t: the run landed there
+    if t_end <= reached + 1e-12:
+        raise RunComplete(f"the run in {run_dir} is complete at t = {reached:.6g} s; "
                           f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
     runner.hold_lock()
@@ -447,4 +492,5 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
     if path.exists():
         table = pd.read_csv(path)    # by step, as the series: t is stored to 10 digits
         io.write_csv(table[table["step"] <= clock["step"]], path)
+    io.drop_snapshot_index_after(run_dir, int(clock["step"]))
     return runner.run(t_end, fluid, clock, progress)

@@ -69,3 +69,32 @@ def test_a_run_killed_at_a_random_moment_resumes_to_the_same_files(tmp_path, nam
     for rel, path in want.items():
         assert same(path, got[rel]), f"{rel} differs after a kill at seed {seed}"
     assert not [p for p in killed.rglob("*") if ".tmp" in p.name]
+
+
+def test_a_run_lands_on_t_end_and_extends_to_the_files_of_a_straight_run(tmp_path):
+    """Issue 15, item 15: the last step is shortened so that the run ends exactly at t_end
+    (series, snapshot, status and result agree); extending that run afterwards gives the files
+    of a run straight to the later time, because its checkpoint keeps the last full step."""
+    from sphref.run import Runner, resume
+    from sphref.scene import build_scene
+    base = {"dx": 0.0146, "output_dt": 0.02, "series_dt": 0.01}
+    t1, t2 = 0.0317, 0.06                          # t1 is not on the step grid
+    short = Runner(build_scene("dam_break", {**base, "t_end": t1}), tmp_path / "b")
+    short.start()
+    res = short.run(progress=False)
+    assert res.t == t1 and res.carry is not res.fluid and res.clock["t"] < t1
+    assert res.series["t"].iloc[-1] == t1 and res.series["step"].iloc[-1] == res.step
+    status = json.loads((tmp_path / "b" / "status.json").read_text())
+    assert (status["state"], status["t"], status["step"]) == ("finished", t1, res.step)
+    with np.load(sorted((tmp_path / "b").glob("snapshots/*.npz"))[-1]) as z:
+        assert float(z["t"]) == t1
+    straight = Runner(build_scene("dam_break", {**base, "t_end": t2}), tmp_path / "a")
+    straight.start()
+    ra = straight.run(progress=False)
+    rb = resume(tmp_path / "b", t_end=t2, progress=False)
+    assert rb.t == ra.t == t2 and rb.step == ra.step
+    want, got = files(tmp_path / "a"), files(tmp_path / "b")
+    assert sorted(got) == sorted(want)
+    for rel, path in want.items():
+        if rel != "scene.toml":                    # it keeps the t_end the run was started with
+            assert same(path, got[rel]), f"{rel} differs"

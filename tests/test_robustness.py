@@ -1,6 +1,7 @@
 """Nothing a user has is lost: --force replaces only a sphref run directory, resume refuses a
 bad end time and leaves a finished run as it is (issue 15, first items)."""
 import hashlib
+import json
 import os
 from pathlib import Path
 
@@ -202,7 +203,6 @@ def test_a_second_process_cannot_write_to_a_live_run(tmp_path):
         proc.send_signal(2)                            # Ctrl-C
         _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and b"sphref resume" in err
-    import json
     status = json.loads((out / "status.json").read_text())
     assert status["state"] == "interrupted"
     code = cli.main(["resume", str(out), "--t-end", str(status["t"] + 0.01), "--quiet"])
@@ -222,6 +222,14 @@ def test_a_damaged_checkpoint_is_a_clear_error(run_dir, capsys, damage):
     code, _, err = run_cli(capsys, "resume", str(run_dir), "--t-end", "0.02", "--quiet")
     assert code == 2 and "checkpoint" in err and str(ck) in err
     assert tree_hash(run_dir) == before
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage"])
+def test_a_damaged_snapshot_is_a_clear_error_for_plot(run_dir, capsys, damage):
+    snap = run_dir / "snapshots" / "snap_00000.npz"
+    snap.write_bytes(snap.read_bytes()[:100] if damage == "truncate" else b"no snapshot")
+    code, _, err = run_cli(capsys, "plot", str(run_dir))
+    assert code == 2 and "snapshot" in err and str(snap) in err and err.count("\n") == 1
 
 
 def test_resume_refuses_a_checkpoint_of_other_parameters(run_dir, capsys):
@@ -275,3 +283,36 @@ def test_a_full_disk_is_one_line_with_the_file_and_the_checkpoint_kept(tmp_path,
     assert err.count("\n") == 1 and "No space left on device" in err and "snap_00001" in err
     with np.load(out / "checkpoint.npz") as ck:       # the last checkpoint is whole
         assert ck["x"].size > 0
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "failed" and "No space left on device" in status["message"]
+
+
+@pytest.mark.parametrize("command", ["run", "resume"])
+def test_a_directory_the_system_refuses_is_one_line_naming_it(tmp_path, capsys, monkeypatch,
+                                                              command):
+    """A read-only --out (or run directory to resume): exit 4 and the path in the message.
+    Permissions are simulated (the tests may run as root, which no chmod stops)."""
+    import errno
+    import pathlib
+
+    from sphref import io
+    out = tmp_path / "run"
+    if command == "resume":
+        assert run_cli(capsys, *RUN, "--out", str(out))[0] == 0
+        before = tree_hash(out)
+        real = io.write_csv
+
+        def refused(frame, path, *a, **kw):
+            raise PermissionError(errno.EACCES, "Permission denied", str(path))
+        monkeypatch.setattr(io, "write_csv", refused)
+        code, _, err = run_cli(capsys, "resume", str(out), "--t-end", "0.02", "--quiet")
+        monkeypatch.setattr(io, "write_csv", real)
+        assert tree_hash(out) == before     # nothing was changed where nothing could be written
+    else:
+        def refused(self, *a, **kw):
+            raise PermissionError(errno.EACCES, "Permission denied", str(self))
+        monkeypatch.setattr(pathlib.Path, "mkdir", refused)
+        code, _, err = run_cli(capsys, *RUN, "--out", str(out))
+        assert not out.exists()
+    assert code == 4, err
+    assert err.count("\n") == 1 and "Permission denied" in err and str(out) in err

@@ -68,11 +68,11 @@ def make_measure(scene_name, exact, u_ref):
         scene = build_scene(scene_name, {"n_across": n, "viscosity": method, "t_end": T_STEADY,
                                          "series_dt": 0.05})
         runner = Runner(scene)
-        fluid, clock = None, None
+        carry, clock = None, None
         out, samples = {}, []
         for label, t_k in [(f"t{t:g}", t) for t in TIMES] + [("steady", T_STEADY)]:
-            res = runner.run(t_k, fluid, clock, progress=False)
-            fluid, clock = res.fluid, res.clock
+            res = runner.run(t_k, carry, clock, progress=False)
+            fluid, carry, clock = res.fluid, res.carry, res.clock   # at t_k; continue from carry
             e = (fluid.u - exact(fluid.y, res.t)) / u_ref
             out[f"L2_{label}"] = float(np.sqrt(np.mean(e ** 2)))
             out[f"Linf_{label}"] = float(np.max(np.abs(e)))

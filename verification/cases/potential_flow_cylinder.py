@@ -216,12 +216,12 @@ def measure_dynamic(method: str, n: int) -> dict:
     block = blockage_factor(A, H)            # F = rho pi a^2 f (1 - c) / (1 + c)
     slow = 1.0 / (1.0 + math.pi * A * A / (H * H))   # mean stream: U' = f / (1 + c)
     runner = Runner(scene)
-    fluid, clock, out, frames, series = None, None, {}, [], []
+    carry, clock, out, frames, series = None, None, {}, [], []
     penetrated, uncovered = 0.0, 0.0
     try:
         for q in FRACTIONS:
-            res = runner.run(stream.time_at(q * A), fluid, clock, progress=False)
-            fluid, clock = res.fluid, res.clock
+            res = runner.run(stream.time_at(q * A), carry, clock, progress=False)
+            fluid, carry, clock = res.fluid, res.carry, res.clock   # at the instant; continue
             series.append(res.series)
             rep = runner.solver.cylinder_report(fluid, res.t)
             p_inf = _far_pressure(fluid, runner.pressure(fluid), cyl.xc, H)
