@@ -27,6 +27,21 @@ def run_cli(capsys, *argv):
     return code, out.out, out.err
 
 
+def listing(d: Path) -> list:
+    return sorted((p.name, p.is_dir()) for p in d.iterdir())
+
+
+@pytest.fixture(autouse=True)
+def nothing_outside_changes(tmp_path):
+    """Every case: what lies beside this test's folder (the other tests' folders) and the
+    working directory's entries are the same afterwards; a command may only ever touch the
+    run directory it was given."""
+    cwd, beside = Path.cwd(), tmp_path.parent
+    before = listing(cwd), listing(beside)
+    yield
+    assert (listing(cwd), listing(beside)) == before, "a file outside the run directory changed"
+
+
 @pytest.fixture()
 def run_dir(tmp_path, capsys):
     out = tmp_path / "run"
