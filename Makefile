@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
+.PHONY: stability test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,6 +43,9 @@ regression: $(STAMP)     ## quick tier compared with reports/baseline/ (fails on
 
 baseline: $(STAMP)       ## rewrite reports/baseline/ on purpose
 	$(PY) -m verification --tier quick --no-reports --write-baseline
+
+stability: $(STAMP)      ## the stability studies (studies/stability/*.toml) on local workers, reports/stability/
+	for f in studies/stability/*.toml; do $(VENV)/bin/sphref study run $$f $(STUDY_ARGS) || exit 1; done
 
 bench: $(STAMP)          ## benchmarks, JSON and summary under reports/bench/
 	mkdir -p reports/bench

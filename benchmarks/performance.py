@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sphref.provenance import markdown_table
+
 ROOT = Path(__file__).resolve().parent.parent
 VERIF = ROOT / "reports" / "verification"
 OUT = ROOT / "reports" / "performance"
@@ -43,13 +45,6 @@ def case_table(name: str, metric: str, where: dict) -> pd.DataFrame:
     keys = ["method"] + [c for c in df.columns if c.startswith("v_")]
     keep = keys + ["resolution", "wall_s", metric]
     return df[[c for c in keep if c in df.columns]].rename(columns={metric: "error"}).assign(metric=metric)
-
-
-def _md(df: pd.DataFrame) -> str:
-    rows = ["| " + " | ".join(df.columns) + " |", "|" + "---|" * len(df.columns)]
-    rows += ["| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in r) + " |"
-             for r in df.itertuples(index=False)]
-    return "\n".join(rows)
 
 
 def plot_table(df: pd.DataFrame, title: str, path: Path) -> None:
@@ -124,10 +119,10 @@ def main(argv=None) -> int:
         df = dam_break_front(OUT)
         df.to_csv(OUT / "dam_break_front.csv", index=False)
         plot_table(df, "dam break: front error against wall time", OUT / "dam_break_front.png")
-        lines += ["## dam_break front", "", _md(df), "", "![dam_break_front](dam_break_front.png)", ""]
+        lines += ["## dam_break front", "", markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
     elif (OUT / "dam_break_front.csv").exists():     # the last measured table, kept
         df = pd.read_csv(OUT / "dam_break_front.csv")
-        lines += ["## dam_break front", "", _md(df), "", "![dam_break_front](dam_break_front.png)", ""]
+        lines += ["## dam_break front", "", markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
     (OUT / "README.md").write_text("\n".join(lines))
     print(f"wrote {OUT / 'README.md'}")
     return 0

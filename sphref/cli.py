@@ -1,5 +1,5 @@
 """The command line: ``sphref run SCENE``, ``sphref scenes``, ``sphref resume DIR``,
-``sphref plot DIR``."""
+``sphref plot DIR``, ``sphref study run|status|report FILE``."""
 from __future__ import annotations
 
 import argparse
@@ -107,6 +107,25 @@ def cmd_resume(args) -> int:
     return 0
 
 
+def cmd_study(args) -> int:
+    from .study import execute, judge, load_study, pending, write_report
+    study = load_study(Path(args.file), Path(args.out) if args.out else None)
+    if args.action == "run":
+        execute(study, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
+        path = write_report(study)
+        print(f"sphref: study {study.name}: {judge(study, pending(study)[0])[0]}; report {path}")
+    elif args.action == "status":
+        table, todo = pending(study)
+        total = len(study.runs())
+        counts = table["outcome"].value_counts().to_dict() if not table.empty else {}
+        print(f"study {study.name}: {total - len(todo)} of {total} runs stored in "
+              f"{study.table_path}" + "".join(f", {n} {k}" for k, n in sorted(counts.items())))
+    else:
+        path = write_report(study)
+        print(f"sphref: study {study.name}: {judge(study, pending(study)[0])[0]}; report {path}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="sphref", description="2D SPH reference solver")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -127,6 +146,15 @@ def main(argv=None) -> int:
     c.add_argument("--t-end", type=float, help="new end time [s]")
     c.add_argument("--quiet", action="store_true")
     c.set_defaults(func=cmd_resume)
+    st = sub.add_parser("study", help="a declared sweep of runs (run, status, report)")
+    st.add_argument("action", choices=("run", "status", "report"))
+    st.add_argument("file", help="study file (TOML)")
+    st.add_argument("--workers", type=int, default=None,
+                    help="local worker processes (default one per core; 1: in this process)")
+    st.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
+    st.add_argument("--out", help="folder of the table and report (default: the file's out)")
+    st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.set_defaults(func=cmd_study)
     pl = sub.add_parser("plot", help="figures of a run directory (snapshots, series)")
     pl.add_argument("dir")
     pl.set_defaults(func=cmd_plot)

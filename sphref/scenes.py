@@ -230,7 +230,7 @@ def _cylinder_term(s: dict) -> list[str]:
     Param("t_end", 2.0, "s", "end of the run", 0.0, 1e5),
     Param("output_dt", 0.5, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
     Param("lattice_jitter", 0.0, "dx", "RMS random displacement of the initial lattice (a seed "
-          "of disorder; 0 = the perfect lattice)", 0.0, 0.1),
+          "of disorder; 0 = the perfect lattice)", 0.0, 0.3),
     Param("seed", 1, "-", "random seed of lattice_jitter", 0, 2**31 - 1),
     *CYLINDER_PARAMS,
 )
@@ -240,9 +240,9 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     The particles start on a square lattice with the exact weakly-compressible density of
     the Tait column (``tait_column_density``) and zero velocity; the question is how still
     they stay.  ``lattice_jitter`` displaces each particle by a seeded normal random vector of
-    that RMS (in dx) per component, with the density of the column at its new height: on the
-    perfect lattice symmetry alone keeps the particles still; a jitter asks whether the
-    arrangement is a stable equilibrium of the scheme.
+    that RMS (in dx) per component (kept dx/10 inside the walls), with the density of the
+    column at its new height: on the perfect lattice symmetry alone keeps the particles still;
+    a jitter asks whether the arrangement is a stable equilibrium of the scheme.
     """
     fluid, c0, P0 = _resting_water((0.0, width), (0.0, depth), depth, dx, s, depth, 0.0,
                                    f"depth={depth:g}, width={width:g}, dx={dx:g}")
@@ -250,6 +250,10 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
         rng = np.random.default_rng(seed)
         fluid.x = fluid.x + lattice_jitter * dx * rng.standard_normal(fluid.n)
         fluid.y = fluid.y + lattice_jitter * dx * rng.standard_normal(fluid.n)
+        # kept inside the tank: at least dx/10 from each wall (a large jitter would put a few
+        # particles beyond a wall, which the first step would reflect)
+        fluid.x = np.clip(fluid.x, 0.1 * dx, width - 0.1 * dx)
+        fluid.y = np.maximum(fluid.y, 0.1 * dx)
         fluid.rho = tait_column_density(depth - fluid.y, s["rho0"], P0, s["gamma"], s["gravity"])
         fluid.m = lattice_mass(fluid.rho, dx)
     walls = _tank_walls(width, wall_slip)

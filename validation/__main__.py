@@ -5,21 +5,11 @@ import argparse
 import json
 from pathlib import Path
 
-from verification.report import provenance
+from sphref.provenance import markdown_table, provenance
 
 from .studies import STUDIES
 
 OUT = Path(__file__).resolve().parent.parent / "reports" / "validation"
-
-
-def _md(df) -> str:
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, r in df.iterrows():
-        cells = [f"{v:.4g}" if isinstance(v, float) else str(v).replace("|", "\\|")
-                 for v in r.tolist()]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
 
 
 def write(name: str, res: dict, out: Path) -> None:
@@ -29,7 +19,7 @@ def write(name: str, res: dict, out: Path) -> None:
             f"*commit* {prov['commit']} · {prov['date']} · numpy {prov['numpy']}, numba {prov['numba']}",
             "", f"**Requirement.** {res['requirement']}", "",
             f"**Conditions.** {res['conditions']}", "", f"**Verdict.** {res['verdict']}", "",
-            _md(res["table"]), ""] + [f"![{f}]({f})" for f in res["figures"]] + [""]
+            markdown_table(res["table"], 4), ""] + [f"![{f}]({f})" for f in res["figures"]] + [""]
     (out / f"{name}.md").write_text("\n".join(text))
     (out / f"{name}.json").write_text(json.dumps({"study": name, "verdict": res["verdict"],
                                                   "requirement": res["requirement"], **prov},

@@ -5,14 +5,13 @@ each stamped with the commit, date, versions and tier.
 """
 from __future__ import annotations
 
-import datetime as _dt
 import json
-import platform
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from sphref.provenance import markdown_table, provenance  # noqa: F401  (re-exported)
 
 from .harness import Result
 
@@ -20,32 +19,8 @@ ROOT = Path(__file__).resolve().parent.parent
 REPORTS = ROOT / "reports"
 
 
-def provenance() -> dict:
-    """Commit, date and versions for a report header."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "sphref", "verification"],
-                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        if dirty:
-            commit += "+dirty"
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    import numba
-    import scipy
-    return {
-        "commit": commit,
-        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": numba.__version__,
-        "scipy": scipy.__version__,
-        "pandas": pd.__version__,
-    }
-
-
 def _fmt(df: pd.DataFrame) -> str:
-    return df.to_markdown(index=False, floatfmt=".3g") if _has_tabulate() else _plain_md(df)
+    return df.to_markdown(index=False, floatfmt=".3g") if _has_tabulate() else markdown_table(df)
 
 
 def _has_tabulate() -> bool:
@@ -54,17 +29,6 @@ def _has_tabulate() -> bool:
         return True
     except ImportError:
         return False
-
-
-def _plain_md(df: pd.DataFrame) -> str:
-    def cell(v):
-        if isinstance(v, (float, np.floating)):
-            return "" if np.isnan(v) else f"{v:.3g}"
-        return str(v)
-    head = "| " + " | ".join(str(c) for c in df.columns) + " |"
-    sep = "|" + "|".join("---" for _ in df.columns) + "|"
-    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return "\n".join([head, sep] + body)
 
 
 def plot_case(res: Result, path: Path) -> None:
@@ -180,6 +144,6 @@ def write_summary(outdir: Path | None = None) -> Path:
     text = ["# Verification summary", "",
             "Written by `make verify` (tier full) or `make verify-quick`; one row per case and "
             "method. Each case's report is in `verification/<case>.md`.", ""]
-    text.append(_plain_md(pd.DataFrame(rows)) if rows else "(no cases run)")
+    text.append(markdown_table(pd.DataFrame(rows)) if rows else "(no cases run)")
     path.write_text("\n".join(text) + "\n")
     return path

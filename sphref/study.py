@@ -1,0 +1,491 @@
+"""Studies: a sweep of runs declared as data, executed serially or on a Dask cluster.
+
+A study file (TOML) names a scene, the settings every run shares, the axes to sweep (any
+declared setting of the scene), the measures to take of each run and the checks that give the
+study its verdict::
+
+    [study]
+    name = "hydrostatic_jitter"
+    title = "The resting column started from a jittered lattice"
+    scene = "hydrostatic_column"
+    measures = ["peak_speed_over_sqrt_gH", "mass_drift"]
+    out = "reports/stability"          # results, report and plot: <out>/<name>.{csv,md,png}
+
+    [fixed]                            # every run
+    dx = 0.02
+    t_end = 2.0
+
+    [axes]                             # the cartesian product of these is the sweep
+    lattice_jitter = [0.0, 0.05, 0.1]
+    seed = [1, 2]
+
+    [report]                           # the plot: measure y against axis x, a line per hue
+    x = "lattice_jitter"
+    y = "peak_speed_over_sqrt_gH"
+    hue = "seed"
+
+    [[check]]                          # the verdict: every check holds (PASS) or not (FAIL)
+    measure = "peak_speed_over_sqrt_gH"
+    at_most = 0.01
+    where = { lattice_jitter = 0.0 }
+    reason = "a perfect lattice at rest stays at rest"
+
+Each run is one task.  Its row in the results table holds the axis values, the full resolved
+settings (JSON) and their hash, the outcome (``finished``, ``unstable`` with the time and the
+reason, or ``error``), the measures, the wall time and the commit.  A run whose hash is already
+in the table is not run again, so a killed or extended study continues where it stopped; rows
+are written as runs finish (temporary file and rename).  A run that goes unstable is a result,
+not an error.  Runs are single-threaded (``threads = 1`` unless the study sets it): the
+parallelism is across runs, one per worker.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+OUTCOMES = ("finished", "unstable", "error")
+
+
+# -- measures: named functions of a finished or stopped run ---------------------------------
+@dataclass
+class RunRecord:
+    """What a measure sees: the scene, the series up to the end (or the last good state), the
+    final (or last good) fluid and the outcome."""
+
+    scene: object
+    series: pd.DataFrame
+    fluid: object
+    outcome: str
+
+
+def _depth(rec: RunRecord) -> float:
+    """The water's height at rest: the scene's ``depth`` or the initial column's extent."""
+    if "depth" in rec.scene.params:
+        return float(rec.scene.params["depth"])
+    y = rec.scene.fluid.y
+    return float(y.max() - y.min() + rec.scene.dx)
+
+
+def _gravity(rec: RunRecord) -> float:
+    return max(float(rec.scene.params.get("gravity", 9.81)), 1e-300)
+
+
+def t_reached(rec: RunRecord) -> float:
+    """The last time the run reached (its end, or its last good state)."""
+    return float(rec.series["t"].iloc[-1])
+
+
+def steps(rec: RunRecord) -> float:
+    """Time steps taken."""
+    return float(rec.series["step"].iloc[-1])
+
+
+def speed_final_over_sqrt_gH(rec: RunRecord) -> float:
+    """The largest particle speed at the end over sqrt(g H) (H: the depth at rest)."""
+    return float(rec.series["max_speed"].iloc[-1]) / math.sqrt(_gravity(rec) * _depth(rec))
+
+
+def peak_speed_over_sqrt_gH(rec: RunRecord) -> float:
+    """The largest particle speed over the whole run over sqrt(g H)."""
+    return float(rec.series["max_speed"].max()) / math.sqrt(_gravity(rec) * _depth(rec))
+
+
+def speed_final_over_peak(rec: RunRecord) -> float:
+    """The largest speed at the end over its peak during the run: below 1 a disturbance has
+    decayed from its peak, 1 it is still growing at the end."""
+    s = rec.series["max_speed"]
+    return float(s.iloc[-1]) / max(float(s.max()), 1e-300)
+
+
+def mass_drift(rec: RunRecord) -> float:
+    """|M(end) / M(0) - 1| of the fluid's total mass (zero to round-off: mass is carried)."""
+    m = rec.series["total_mass"]
+    return abs(float(m.iloc[-1]) / float(m.iloc[0]) - 1.0)
+
+
+def density_deviation_max(rec: RunRecord) -> float:
+    """max over the run of |rho / rho0 - 1| (from each row's extremes)."""
+    rho0 = float(rec.scene.params.get("rho0", 1000.0))
+    s = rec.series
+    return float(max((s["rho_max"] / rho0 - 1.0).abs().max(),
+                     (s["rho_min"] / rho0 - 1.0).abs().max()))
+
+
+def kinetic_energy_final(rec: RunRecord) -> float:
+    """Kinetic energy at the end [J/m]."""
+    return float(rec.series["kinetic_energy"].iloc[-1])
+
+
+def wall_crossings(rec: RunRecord) -> float:
+    """Particles returned across a wall or the cylinder's surface over the run."""
+    s = rec.series
+    n = float(s["wall_reflections"].iloc[-1])
+    if "cylinder_reflections" in s:
+        n += float(s["cylinder_reflections"].iloc[-1])
+    return n
+
+
+MEASURES: dict[str, Callable[[RunRecord], float]] = {
+    f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
+                            speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
+                            wall_crossings)}
+
+
+# -- the study as data ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Check:
+    """One requirement of the verdict: ``measure`` at most (or at least) a value on every row
+    selected by ``where`` (axis values), with its reason."""
+
+    measure: str
+    reason: str
+    at_most: float | None = None
+    at_least: float | None = None
+    where: dict = field(default_factory=dict)
+    outcome: str | None = None      # instead of a measure: every selected run ends so
+
+
+@dataclass(frozen=True)
+class Run:
+    index: int
+    axes: dict          # the axis values of this run
+    settings: dict      # fixed + axes (what build_scene receives)
+    resolved: dict      # every declared setting of the scene
+    hash: str
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    title: str
+    scene: str
+    fixed: dict
+    axes: dict
+    measures: tuple
+    out: Path
+    report: dict = field(default_factory=dict)
+    checks: tuple = ()
+    about: str = ""
+
+    def runs(self) -> list[Run]:
+        """The sweep: every combination of the axes, in the order the file lists them."""
+        spec = _spec(self.scene)
+        names = list(self.axes)
+        out = []
+        for i, values in enumerate(itertools.product(*(self.axes[n] for n in names))):
+            axes = dict(zip(names, values))
+            settings = {"threads": 1, **self.fixed, **axes}
+            resolved = spec.resolve(settings)
+            out.append(Run(i, axes, settings, resolved, settings_hash(self.scene, resolved)))
+        return out
+
+    @property
+    def table_path(self) -> Path:
+        return self.out / f"{self.name}.csv"
+
+
+def _spec(scene: str):
+    from . import scenes  # noqa: F401  (registers the scenes)
+    from .scene import SCENES
+    if scene not in SCENES:
+        raise ValueError(f"study scene {scene!r} is unknown; allowed: {', '.join(sorted(SCENES))}")
+    return SCENES[scene]
+
+
+def settings_hash(scene: str, resolved: dict) -> str:
+    """The identity of a run: its scene and every resolved setting (t_end included)."""
+    text = json.dumps({"scene": scene, "settings": resolved}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def load_study(path: Path, out: Path | None = None) -> Study:
+    """Read and check a study file; a bad key, axis, measure or check is a clear error."""
+    path = Path(path)
+    try:
+        doc = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"study file {path} is missing") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"study file {path} is not valid TOML: {err}") from None
+    unknown = sorted(set(doc) - {"study", "fixed", "axes", "report", "check"})
+    if unknown:
+        raise ValueError(f"study file {path}: unknown table {unknown[0]!r}; allowed: study, "
+                         f"fixed, axes, report, check")
+    head = doc.get("study", {})
+    for key in ("name", "scene", "measures"):
+        if key not in head:
+            raise ValueError(f"study file {path}: [study] needs {key!r}")
+    spec = _spec(head["scene"])
+    declared = spec.all_params()
+    axes = doc.get("axes", {})
+    for name, values in {**doc.get("fixed", {}), **axes}.items():
+        if name not in declared:
+            raise ValueError(f"study file {path}: {name!r} is not a setting of scene "
+                             f"{head['scene']!r}; its settings: {', '.join(sorted(declared))}")
+    for name, values in axes.items():
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"study file {path}: axis {name!r} must be a non-empty list")
+    measures = tuple(head["measures"])
+    for m in measures:
+        if m not in MEASURES:
+            raise ValueError(f"study file {path}: measure {m!r} is unknown; allowed: "
+                             f"{', '.join(sorted(MEASURES))}")
+    checks = []
+    for c in doc.get("check", []):
+        check = Check(**c)
+        if check.outcome is None and check.measure not in measures:
+            raise ValueError(f"study file {path}: check on {check.measure!r}, which is not "
+                             f"among the study's measures")
+        checks.append(check)
+    report = doc.get("report", {})
+    where = Path(out) if out is not None else Path(head.get("out", "reports/studies"))
+    study = Study(head["name"], head.get("title", head["name"]), head["scene"],
+                  doc.get("fixed", {}), axes, measures, where, report, tuple(checks),
+                  head.get("about", ""))
+    study.runs()            # every combination must be a valid setting: checked now, not later
+    return study
+
+
+# -- one run: the task ------------------------------------------------------------------------
+def run_one(scene: str, settings: dict, measures: tuple) -> dict:
+    """Build and run one scene; the outcome and the measures (a task of the sweep).
+
+    An instability is a result: the measures are taken of the series up to the last good
+    state, with the time and the reason. A settings error or another exception is the outcome
+    ``error`` with its message.
+    """
+    from .run import InstabilityError, Runner
+    from .scene import build_scene
+    import warnings
+    t0, c0 = time.perf_counter(), time.process_time()
+    row = {"outcome": "finished", "t_unstable": math.nan, "reason": ""}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sc = build_scene(scene, settings)
+            runner = Runner(sc)
+            try:
+                res = runner.run(progress=False)
+                rec = RunRecord(sc, res.series, res.fluid, "finished")
+            except InstabilityError as err:
+                row.update(outcome="unstable", t_unstable=float(err.t), reason=str(err))
+                rec = RunRecord(sc, err.series, None, "unstable")
+        for m in measures:
+            row[m] = float(MEASURES[m](rec)) if len(rec.series) else math.nan
+    except Exception as err:          # noqa: BLE001  (a row that says why, not a lost study)
+        row.update(outcome="error", reason=f"{type(err).__name__}: {err}")
+        for m in measures:
+            row.setdefault(m, math.nan)
+    row["wall_s"] = time.perf_counter() - t0
+    row["cpu_s"] = time.process_time() - c0
+    return row
+
+
+# -- the table --------------------------------------------------------------------------------
+def read_table(study: Study) -> pd.DataFrame:
+    path = study.table_path
+    if not path.exists():
+        return pd.DataFrame()
+    return pd.read_csv(path, keep_default_na=True)
+
+
+def write_table(study: Study, table: pd.DataFrame) -> None:
+    path = study.table_path
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.csv")
+    table.sort_values("run").to_csv(tmp, index=False, float_format="%.10g")
+    tmp.replace(path)
+
+
+def _row(study: Study, run: Run, result: dict, commit: str) -> dict:
+    return {"run": run.index, **run.axes, "hash": run.hash, **result, "commit": commit,
+            "settings": json.dumps(run.resolved, sort_keys=True, default=str)}
+
+
+def pending(study: Study) -> tuple[pd.DataFrame, list[Run]]:
+    """The stored table and the runs whose hash it does not hold yet."""
+    table = read_table(study)
+    done = set(table["hash"].astype(str)) if not table.empty else set()
+    return table, [r for r in study.runs() if r.hash not in done]
+
+
+def execute(study: Study, workers: int | None = None, scheduler: str | None = None,
+            progress: bool = True) -> pd.DataFrame:
+    """Run every pending run of the study; returns the whole table.
+
+    ``scheduler``: the address of a running Dask scheduler (``tcp://HOST:PORT``). Otherwise
+    ``workers`` local worker processes (default one per core); ``workers = 1`` runs in this
+    process, without Dask. Each finished run is stored at once.
+    """
+    from .provenance import commit_id
+    table, todo = pending(study)
+    if not todo:
+        return table
+    commit = commit_id()
+    rows = [] if table.empty else table.to_dict("records")
+    bar = _bar(len(todo), study.name) if progress else None
+
+    def store(run, result):
+        rows.append(_row(study, run, result, commit))
+        write_table(study, pd.DataFrame(rows))
+        if bar is not None:
+            bar.update(1)
+
+    workers = workers if workers is not None else (os.cpu_count() or 1)
+    try:
+        if scheduler is None and workers <= 1:
+            for run in todo:
+                if bar is not None:
+                    bar.set_postfix_str("running 1", refresh=True)
+                store(run, run_one(study.scene, run.settings, study.measures))
+        else:
+            _execute_dask(study, todo, store, bar, workers, scheduler)
+    finally:
+        if bar is not None:
+            bar.close()
+    return read_table(study)
+
+
+def _execute_dask(study, todo, store, bar, workers, scheduler) -> None:
+    from dask.distributed import Client, LocalCluster, as_completed
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        futures = {client.submit(run_one, study.scene, run.settings, study.measures,
+                                 key=f"{study.name}-{run.hash}", retries=2, pure=False): run
+                   for run in todo}
+        failed = 0
+        for fut in as_completed(futures):
+            run = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as err:      # noqa: BLE001  (a worker that died on every retry)
+                failed += 1
+                result = {"outcome": "error", "t_unstable": math.nan,
+                          "reason": f"the task failed on every try: {type(err).__name__}: {err}",
+                          **{m: math.nan for m in study.measures}, "wall_s": math.nan,
+                          "cpu_s": math.nan}
+            store(run, result)
+            if bar is not None:
+                running = sum(1 for f in futures if f.status == "pending")
+                bar.set_postfix_str(f"running {min(running, workers if cluster else running)}, "
+                                    f"failed {failed}", refresh=True)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _bar(total: int, name: str):
+    from tqdm import tqdm
+    return tqdm(total=total, desc=f"study {name}", unit="run",
+                bar_format="{desc}: {n}/{total} runs |{bar}| [{elapsed}<{remaining}, "
+                           "{rate_fmt}{postfix}]")
+
+
+# -- verdict and report -----------------------------------------------------------------------
+def judge(study: Study, table: pd.DataFrame) -> tuple[str, list[str]]:
+    """PASS when every check holds on its rows, FAIL otherwise; a line per check with the
+    measured figure. A study with runs still missing is INCOMPLETE."""
+    lines, ok = [], True
+    _, todo = pending(study)
+    if todo:
+        return "INCOMPLETE", [f"{len(todo)} of {len(study.runs())} runs not yet run"]
+    for c in study.checks:
+        rows = table
+        for k, v in c.where.items():
+            rows = rows[rows[k] == v]
+        if rows.empty:
+            ok = False
+            lines.append(f"FAIL {c.measure}: no run matches {c.where}")
+            continue
+        if c.outcome is not None:
+            bad = rows[rows["outcome"] != c.outcome]
+            good = bad.empty
+            got = f"{len(rows) - len(bad)} of {len(rows)} runs {c.outcome}"
+        else:
+            vals = rows[c.measure].to_numpy(float)
+            good = bool(np.all(np.isfinite(vals)))
+            if c.at_most is not None:
+                good &= bool(np.all(vals <= c.at_most))
+            if c.at_least is not None:
+                good &= bool(np.all(vals >= c.at_least))
+            bound = (f"<= {c.at_most:g}" if c.at_most is not None else "") + \
+                    (f" >= {c.at_least:g}" if c.at_least is not None else "")
+            got = f"{c.measure} {bound}: measured {', '.join(f'{v:.4g}' for v in vals)}"
+        ok &= good
+        where = f" where {c.where}" if c.where else ""
+        lines.append(f"{'PASS' if good else 'FAIL'} {got}{where} ({c.reason})")
+    return ("PASS" if ok else "FAIL"), lines
+
+
+def write_report(study: Study) -> Path:
+    """The study's table, verdict and plot: <out>/<name>.md and <name>.png."""
+    from .provenance import markdown_table, provenance_line
+    table = read_table(study)
+    verdict, lines = judge(study, table)
+    md = study.out / f"{study.name}.md"
+    shown = ["run", *study.axes, "outcome", "t_unstable", *study.measures, "wall_s"]
+    body = table[[c for c in shown if c in table]] if not table.empty else table
+    text = [f"# Study {study.name}: {study.title}", "", provenance_line(), "",
+            f"Scene `{study.scene}`; fixed settings: "
+            + (", ".join(f"`{k} = {v}`" for k, v in study.fixed.items()) or "none")
+            + "; axes: " + ", ".join(f"`{k}` = {v}" for k, v in study.axes.items()) + ".", ""]
+    if study.about:
+        text += [study.about.strip(), ""]
+    text += [f"**Verdict: {verdict}**", ""] + [f"- {line}" for line in lines] + [""]
+    if not body.empty:
+        text += [markdown_table(body, 4), ""]
+        reasons = table[table["outcome"] != "finished"]
+        for _, r in reasons.iterrows():
+            text.append(f"- run {r['run']}: {r['outcome']}: {r['reason']}")
+    study.out.mkdir(parents=True, exist_ok=True)
+    if not table.empty and study.report.get("x") and study.report.get("y"):
+        _plot(study, table)
+        text += ["", f"![{study.name}]({study.name}.png)"]
+    md.write_text("\n".join(text) + "\n")
+    return md
+
+
+def _plot(study: Study, table: pd.DataFrame) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    x, y, hue = study.report["x"], study.report["y"], study.report.get("hue")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    groups = table.groupby(hue) if hue else [(None, table)]
+    for key, g in groups:
+        g = g.sort_values(x)
+        line, = ax.plot(g[x], g[y], "o-", label=f"{hue} = {key}" if hue else None)
+        bad = g[g["outcome"] != "finished"]
+        if not bad.empty:
+            ax.plot(bad[x], bad[y], "x", color="red", ms=10, mew=2)
+    if study.report.get("log_y"):
+        ax.set_yscale("log")
+    for c in study.checks:
+        if c.measure == y and c.at_most is not None:
+            ax.axhline(c.at_most, color="k", ls="--", lw=0.8, label=f"check: at most {c.at_most:g}")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(f"{study.name} (red x: unstable or error)", fontsize=9)
+    if hue or study.checks:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(study.out / f"{study.name}.png", dpi=120)
+    plt.close(fig)

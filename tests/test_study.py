@@ -1,0 +1,79 @@
+"""Studies (issue 16): a sweep declared as data gives the same table serially and on a
+two-worker local Dask cluster; a study killed in the middle and started again reruns no
+finished run; an unstable run is a result; a bad study file is a clear error."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from sphref.study import execute, load_study, pending
+
+TINY = Path(__file__).parent / "data" / "tiny_study.toml"
+TIMES = ["wall_s", "cpu_s"]          # the only columns allowed to differ between executions
+
+
+def test_serial_and_two_workers_give_the_same_table(tmp_path):
+    serial = execute(load_study(TINY, tmp_path / "serial"), workers=1, progress=False)
+    dask = execute(load_study(TINY, tmp_path / "dask"), workers=2, progress=False)
+    assert len(serial) == 4 and list(serial["run"]) == [0, 1, 2, 3]
+    pd.testing.assert_frame_equal(serial.drop(columns=TIMES), dask.drop(columns=TIMES))
+    # the sweep: every combination of the axes, each with its own settings and hash
+    assert serial["hash"].nunique() == 4
+    assert set(zip(serial["lattice_jitter"], serial["dt"])) == {(0.0, 0.0), (0.0, 0.02),
+                                                                 (0.05, 0.0), (0.05, 0.02)}
+    # an instability is a result with its time and reason, not an error
+    unstable = serial[serial["outcome"] == "unstable"]
+    assert not unstable.empty and (serial["outcome"] != "error").all()
+    assert unstable["t_unstable"].notna().all()
+    assert unstable["reason"].str.contains("unstable at step").all()
+    assert (unstable["t_reached"] < 0.05).all()
+    resting = serial[(serial["lattice_jitter"] == 0.0) & (serial["dt"] == 0.0)]
+    assert resting["outcome"].item() == "finished" and resting["t_reached"].item() == 0.05
+
+
+def test_a_killed_study_reruns_no_finished_run(tmp_path):
+    out = tmp_path / "s"
+    cmd = [sys.executable, "-c", "import sys; from sphref.cli import main; sys.exit(main())",
+           "study", "run", str(TINY), "--workers", "2", "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    table = out / "tiny.csv"
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if table.exists() and len(pd.read_csv(table)) >= 1:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)          # the study and its workers
+    proc.wait()
+    before = pd.read_csv(table)
+    assert 1 <= len(before) < 4, "the study ended before the kill: nothing was tested"
+    study = load_study(TINY, out)
+    assert len(pending(study)[1]) == 4 - len(before)
+    after = execute(study, workers=1, progress=False)
+    assert len(after) == 4 and not pending(study)[1]
+    kept = after[after["hash"].isin(before["hash"])].reset_index(drop=True)
+    # the rows stored before the kill are there unchanged, wall time included: not run again
+    pd.testing.assert_frame_equal(kept, before.sort_values("run").reset_index(drop=True),
+                                  check_dtype=False)   # a CSV of one row reads 0.0 as 0
+
+
+@pytest.mark.parametrize("text,needle", [
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["mass_drift"]\n[axes]\nwobble=[1]',
+     "'wobble' is not a setting of scene 'hydrostatic_column'"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["beauty"]', "measure 'beauty'"),
+    ('[study]\nname="x"\nscene="nowhere"\nmeasures=[]', "study scene 'nowhere' is unknown"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[axes]\ndx=[-1.0]', "dx"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[extra]\na=1',
+     "unknown table 'extra'"),
+])
+def test_a_bad_study_file_is_a_clear_error(tmp_path, text, needle):
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=None) as err:
+        load_study(f)
+    assert needle in str(err.value)
