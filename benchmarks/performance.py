@@ -71,7 +71,7 @@ def plot_table(df: pd.DataFrame, title: str, path: Path) -> None:
 
 def dam_break_front(out: Path) -> pd.DataFrame:
     from sphref.run import Runner
-    from sphref.scene import build_scene
+    from sphref.scenes import build_scene
     a, g, T_end = 0.146, 9.81, 2.5
     rows = []
     for label, extra in (("xsph 0.5 (paper)", {}), ("xsph off", {"xsph_eps": 0.0})):

@@ -23,7 +23,7 @@ import numba
 
 from sphref.cli import parse_sets
 from sphref.run import Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "reports" / "bench"

@@ -12,7 +12,7 @@ import sphref.integrator as integ
 from sphref.boundaries import BOUNDARIES
 from sphref.integrator import Solver
 from sphref.run import Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 
 @pytest.mark.parametrize("method", sorted(BOUNDARIES))

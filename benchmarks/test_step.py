@@ -13,7 +13,7 @@ import tracemalloc
 import pytest
 
 from sphref.integrator import Solver
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 SIZES = [10_000, 100_000, 1_000_000]
 

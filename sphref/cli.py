@@ -7,7 +7,7 @@ import sys
 import tomllib
 from pathlib import Path
 
-from .scene import SCENES, build_scene
+from .scenes import SCENES, build_scene
 
 
 def parse_sets(items) -> dict:
@@ -44,7 +44,6 @@ def read_config(path) -> dict:
 
 
 def cmd_scenes(args) -> int:
-    from . import scenes  # noqa: F401
     for name, spec in sorted(SCENES.items()):
         print(f"{name}\n    {spec.doc.splitlines()[0] if spec.doc else ''}")
         own = {p.name for p in spec.params}

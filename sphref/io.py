@@ -30,12 +30,10 @@ def _plain(v):
     return v
 
 
-def write_scene(run_dir: Path, scene, resolved: dict) -> None:
+def write_scene(run_dir: Path, scene, declared: dict, resolved: dict) -> None:
     """scene.toml: [parameters] holds only the scene's declared parameters, so that it is a valid
     --config for its own scene (and what resume rebuilds from); values a builder derived from
     them (a dx from D/dx, say) go to [resolved]."""
-    from .run import declared_params
-    declared = declared_params(scene)
     params = {k: _plain(v) for k, v in declared.items()}
     derived = {k: _plain(v) for k, v in scene.params.items() if k not in declared}
     doc = {"scene": {"name": scene.name}, "parameters": params,

@@ -20,6 +20,7 @@ from . import io
 from .eos import tait_pressure
 from .integrator import Solver
 from .particles import Fluid
+from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
 
@@ -67,16 +68,6 @@ class RunResult:
     def __post_init__(self):
         if self.carry is None:
             self.carry = self.fluid
-
-
-def declared_params(scene) -> dict:
-    """The scene's declared parameters (what scene.toml stores and resume rebuilds from)."""
-    from .scene import SCENES
-    spec = SCENES.get(scene.name)
-    if spec is None:
-        return scene.params
-    declared = spec.all_params()
-    return {k: v for k, v in scene.params.items() if k in declared}
 
 
 def resolved_values(scene, solver: Solver) -> dict:
@@ -392,7 +383,8 @@ class Runner:
         d.mkdir(parents=True, exist_ok=True)
         self.hold_lock()
         io.write_marker(d)
-        io.write_scene(d, self.scene, resolved_values(self.scene, self.solver))
+        io.write_scene(d, self.scene, declared_params(self.scene),
+                       resolved_values(self.scene, self.solver))
         io.write_status(d, state="running")
         if old is not None:
             shutil.rmtree(old)
@@ -459,7 +451,6 @@ class Runner:
 
 def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> RunResult:
     """Continue a run from its checkpoint (same bits as an uninterrupted run)."""
-    from .scene import build_scene
     run_dir = Path(run_dir)
     doc = io.read_scene(run_dir)
     scene = build_scene(doc["scene"]["name"], doc["parameters"])

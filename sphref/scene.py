@@ -178,7 +178,7 @@ CYLINDER_PARAMS = (
     Param("cylinder_fill", "rings", "-",
           "fluid near the cylinder at t = 0: rings (concentric rings at a + (l + 1/2) dx, the "
           "image of the virtual rings), packed (the rings and their seam with the lattice "
-          "relaxed by particle shifting: scenes.pack_near_cylinder) or lattice (the square "
+          "relaxed by particle shifting: fill.pack_near_cylinder) or lattice (the square "
           "lattice cut at the clearance)", choices=("rings", "packed", "lattice")),
     Param("cylinder_clearance", 0.5, "-",
           "cylinder_fill=lattice: lattice fluid closer to the surface than this many dx is "
@@ -207,6 +207,7 @@ class Scene:
     diagnostics: Callable | None = None   # (fluid, t) -> dict of extra series columns
     body_ramp: Callable | None = None     # b(t) = body_force * body_ramp(t), 0 <= ramp <= 1
     cylinder: Any = None                  # sphref.cylinder.Cylinder, or None
+    forcing: Any = None                   # what drives it: a momentum.StreamRamp, a generator.Piston
     terms: list = field(default_factory=list)
 
     @property
@@ -240,24 +241,13 @@ class SceneSpec:
         return values
 
 
-SCENES: dict[str, SceneSpec] = {}
-
-
 def scene(*params: Param):
-    """Register a scene builder with its own parameters (decorator)."""
+    """Declare a scene builder with its own parameters (decorator): the builder gets its
+    :class:`SceneSpec` as ``.spec``; ``sphref.scenes.SCENES`` lists the registered ones."""
     def deco(fn):
-        SCENES[fn.__name__] = SceneSpec(fn.__name__, fn, params, (fn.__doc__ or "").strip())
+        fn.spec = SceneSpec(fn.__name__, fn, params, (fn.__doc__ or "").strip())
         return fn
     return deco
-
-
-def build_scene(name: str, overrides: dict | None = None) -> Scene:
-    from . import scenes  # noqa: F401  (registers the scenes)
-    if name not in SCENES:
-        raise ValueError(f"scene {name!r} is unknown; allowed: {', '.join(sorted(SCENES))}")
-    spec = SCENES[name]
-    values = spec.resolve(overrides or {})
-    return spec.build(**values)
 
 
 def lattice_mass(rho: np.ndarray, dx: float) -> np.ndarray:

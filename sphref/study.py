@@ -196,8 +196,7 @@ class Study:
 
 
 def _spec(scene: str):
-    from . import scenes  # noqa: F401  (registers the scenes)
-    from .scene import SCENES
+    from .scenes import SCENES
     if scene not in SCENES:
         raise ValueError(f"study scene {scene!r} is unknown; allowed: {', '.join(sorted(SCENES))}")
     return SCENES[scene]
@@ -266,7 +265,7 @@ def run_one(scene: str, settings: dict, measures: tuple) -> dict:
     ``error`` with its message.
     """
     from .run import InstabilityError, Runner
-    from .scene import build_scene
+    from .scenes import build_scene
     import warnings
     t0, c0 = time.perf_counter(), time.process_time()
     row = {"outcome": "finished", "t_unstable": math.nan, "reason": ""}

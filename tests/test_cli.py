@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from sphref import cli
-from sphref.scene import Param, build_scene
+from sphref.scene import Param
+from sphref.scenes import build_scene
 
 
 def run_cli(capsys, *argv):

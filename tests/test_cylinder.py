@@ -16,7 +16,8 @@ from sphref.lattice import square_lattice
 from sphref.neighbours import OPEN, find_neighbours
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner
-from sphref.scene import SOLVER_DEFAULTS, Scene, build_scene
+from sphref.scene import SOLVER_DEFAULTS, Scene
+from sphref.scenes import build_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 DX = 0.02
@@ -185,7 +186,7 @@ def test_guard_stops_a_particle_inside_the_cylinder():
 
 SCRIPT = """
 import hashlib, numpy as np
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 from sphref.run import Runner
 sc = build_scene("cylinder_stream", {"d_over_dx": 8, "t_end": 0.05, "threads": 2})
 f = Runner(sc).run(progress=False).fluid

@@ -40,3 +40,36 @@ def test_a_registered_toy_boundary_runs(monkeypatch):
     assert np.all(np.isfinite(r.M)) and np.all(np.isfinite(r.Fx))
     rep = sol.cylinder_report(fluid, 0.0)
     assert np.isfinite(rep["fx"]) and np.isfinite(rep["fx_pairs"])
+
+
+def test_a_registered_toy_scene_builds_runs_and_resumes(monkeypatch, tmp_path):
+    """A scene is one function declared with @scene plus one registry entry (docs/extending.md)."""
+    from sphref import scenes
+    from sphref.momentum import body_force
+    from sphref.run import Runner, resume
+    from sphref.scene import Param, scene
+    from sphref.scenes.common import resting_water, scene_kernel, tank_walls, terms_of
+
+    @scene(Param("depth", 0.2, "m", "water depth", 0.01, 10.0),
+           Param("dx", 0.05, "m", "particle spacing", 1e-4, 0.1),
+           Param("t_end", 0.01, "s", "end of the run", 0.0, 1e5))
+    def pond(*, depth, dx, t_end, **s) -> Scene:
+        """Still water in a 1 m tank."""
+        fluid, c0, P0 = resting_water((0.0, 1.0), (0.0, depth), depth, dx, s, depth, 0.0,
+                                      f"depth={depth:g}, dx={dx:g}")
+        walls = tank_walls(1.0, "free")
+        return Scene("pond", dict(depth=depth, dx=dx, t_end=t_end, **s), fluid,
+                     scene_kernel(s, dx), walls, domain=(0.0, 1.0, 0.0, 4.0 * depth), c0=c0,
+                     P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
+                     terms=terms_of(s, walls))
+
+    monkeypatch.setitem(scenes.SCENES, "pond", pond.spec)
+    sc = scenes.build_scene("pond", {"dx": 0.04})
+    assert sc.fluid.n == 25 * 5 and sc.params["xsph_eps"] == SOLVER_DEFAULTS["xsph_eps"]
+    run = Runner(sc, tmp_path / "pond")
+    run.start()
+    res = run.run(progress=False)
+    assert res.t == 0.01 and np.abs(res.fluid.v).max() < 0.01
+    # its run directory resumes through the registry like any other scene's
+    more = resume(tmp_path / "pond", t_end=0.02, progress=False)
+    assert more.t == 0.02

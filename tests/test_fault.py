@@ -2,6 +2,7 @@
 same files as an uninterrupted run, every one of them (series, p(theta), snapshots, the
 checkpoint, scene.toml, the status less its wall time), with no half-written file left over."""
 import json
+import shutil
 import signal
 import subprocess
 import sys
@@ -49,18 +50,25 @@ def test_a_run_killed_at_a_random_moment_resumes_to_the_same_files(tmp_path, nam
     ref = run(args + ["--out", "ref"], tmp_path)
     assert ref.returncode == 0, ref.stderr
     wall = time.perf_counter() - t0
-    proc = subprocess.Popen(SPHREF + args + ["--out", "killed"], cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     killed = tmp_path / "killed"
-    while not (killed / "checkpoint.npz").exists() and proc.poll() is None:
-        time.sleep(0.01)                   # resume needs the first checkpoint
-    rest = max(wall - (time.perf_counter() - t0 - wall), 0.05)
-    time.sleep(np.random.default_rng(seed).uniform(0.0, 0.9) * rest)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    fraction = np.random.default_rng(seed).uniform(0.0, 0.9)
+    for attempt in range(4):     # a busy machine may let the run finish first: kill sooner
+        shutil.rmtree(killed, ignore_errors=True)
+        start = time.perf_counter()
+        proc = subprocess.Popen(SPHREF + args + ["--out", "killed"], cwd=tmp_path,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        while not (killed / "checkpoint.npz").exists() and proc.poll() is None:
+            time.sleep(0.01)                   # resume needs the first checkpoint
+        rest = max(wall - (time.perf_counter() - start), 0.05)
+        time.sleep(fraction * rest)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        if proc.returncode == -signal.SIGKILL:
+            break
+        fraction *= 0.3
     status = json.loads((killed / "status.json").read_text())
     print(f"{name} seed {seed}: killed at t = {status['t']:.4g} s, step {status['step']}, "
-          f"state {status['state']}, exit {proc.returncode}")
+          f"state {status['state']}, exit {proc.returncode}, attempt {attempt + 1}")
     assert proc.returncode == -signal.SIGKILL, "the run ended before the kill: nothing was tested"
     back = run(["resume", "killed", "--quiet"], tmp_path)
     assert back.returncode == 0, back.stderr
@@ -76,7 +84,7 @@ def test_a_run_lands_on_t_end_and_extends_to_the_files_of_a_straight_run(tmp_pat
     (series, snapshot, status and result agree); extending that run afterwards gives the files
     of a run straight to the later time, because its checkpoint keeps the last full step."""
     from sphref.run import Runner, resume
-    from sphref.scene import build_scene
+    from sphref.scenes import build_scene
     base = {"dx": 0.0146, "output_dt": 0.02, "series_dt": 0.01}
     t1, t2 = 0.0317, 0.06                          # t1 is not on the step grid
     short = Runner(build_scene("dam_break", {**base, "t_end": t1}), tmp_path / "b")

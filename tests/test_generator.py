@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import quad
 
 from sphref.generator import Piston, piston_displacement_eq48, piston_velocity_eq48
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 
 @pytest.mark.parametrize("n", [0, 1, 3, 6])
@@ -50,7 +50,7 @@ def test_unknown_program_is_refused():
 def test_flume_scene_builds_with_and_without_cylinder():
     sc = build_scene("cylinder_flume", {"dx": 0.0125})
     assert sc.cylinder is not None and sc.walls[0].name == "piston"
-    assert sc.walls[0].velocity(0.5) == pytest.approx(float(sc.piston.velocity(0.5)))
+    assert sc.walls[0].velocity(0.5) == pytest.approx(float(sc.forcing.velocity(0.5)))
     bare = build_scene("cylinder_flume", {"dx": 0.0125, "cylinder": "none"})
     assert bare.cylinder is None and bare.fluid.n > sc.fluid.n
     paper = build_scene("cylinder_flume", {"dx": 0.0125, "preset": "paper"})
@@ -70,7 +70,7 @@ def _columns(heights, dx):
 
 
 def test_volume_gauge_reads_a_linear_column_exactly_and_smooths_a_quadratic_by_h2_over_4():
-    from sphref.scenes import volume_gauge
+    from sphref.gauges import volume_gauge
     dx, h = 0.01, 0.013       # errors: the cut e^-16, the sampling 2 exp(-pi^2 h^2 / dx^2) ~ 1e-7
     f, x = _columns(lambda x: 0.3 + 0.05 * x, dx)
     assert volume_gauge(f, 0.5, h) == pytest.approx(0.3 + 0.05 * 0.5, rel=1e-6)
@@ -80,7 +80,7 @@ def test_volume_gauge_reads_a_linear_column_exactly_and_smooths_a_quadratic_by_h
 
 
 def test_flume_gauges_read_zero_at_rest_with_either_method():
-    from sphref.scenes import highest_particle_gauge
+    from sphref.gauges import highest_particle_gauge
     for method in ("volume", "highest"):
         sc = build_scene("cylinder_flume", {"dx": 0.0125, "gauge_method": method})
         row = sc.diagnostics(sc.fluid, 0.0)

@@ -1,7 +1,7 @@
 """The run directory's figures are written (the flume's: snapshots, series, force and gauges)."""
 from sphref import plots
 from sphref.run import Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 
 def test_flume_figures_are_written(tmp_path):

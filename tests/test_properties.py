@@ -15,8 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import sphref.lattice as lattice
-import sphref.scenes  # noqa: F401  (registers the scenes)
-from sphref.scene import SCENES, build_scene
+from sphref.scenes import SCENES, build_scene
 
 BASE = {"cylinder_stream": {"d_over_dx": 8}}   # small enough to build in a fraction of a second
 MEMORY_CAP = 20 * 2**20                         # [B]: about 50 000 particles

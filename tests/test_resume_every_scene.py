@@ -4,9 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sphref import cli, scenes  # noqa: F401  (registers the scenes)
+from sphref import cli
 from sphref.run import Runner, resume
-from sphref.scene import SCENES, build_scene
+from sphref.scenes import SCENES, build_scene
 
 # the coarsest settings each scene accepts, so that a run of a few steps is cheap
 SMALL = {"hydrostatic_column": {"dx": 0.1}, "dam_break": {"dx": 0.0146},

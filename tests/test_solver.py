@@ -11,7 +11,7 @@ from sphref.integrator import Solver
 from sphref.neighbours import periodic_box
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner, resume
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -194,7 +194,7 @@ def test_resume_gives_the_same_bits(tmp_path):
 
 SCRIPT = """
 import hashlib, numpy as np
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 from sphref.run import Runner
 r = Runner(build_scene("dam_break", {"dx": 0.0146, "t_end": 0.03})).run(progress=False)
 f = r.fluid

@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from sphref.run import InstabilityError, Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 G = 9.81
 
@@ -93,7 +93,7 @@ def study_wave(quick: bool, out: Path) -> dict:
         scene, ser, _, wall, err, _ = run_flume({"cylinder": "none", "A_m": A, "dx": dx,
                                                  "t_end": t_end, "gauges": gauges,
                                                  "series_dt": 0.01, "output_dt": 10.0})
-        piston = scene.piston
+        piston = scene.forcing
         for gx in gauges:
             row = {"A_m": A, "epsilon": A / c, "gauge_x": gx, "wall_s": wall,
                    "failure": err or ""}

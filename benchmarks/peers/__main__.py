@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from sphref.run import Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 A = 0.146
 G = 9.81

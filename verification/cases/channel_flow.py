@@ -8,7 +8,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from sphref.run import Runner
-from sphref.scene import build_scene
+from sphref.scenes import build_scene
 
 from ..harness import Case, Expect
 

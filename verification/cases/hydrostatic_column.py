@@ -7,8 +7,8 @@ import numpy as np
 
 from sphref.eos import tait_pressure
 from sphref.run import Runner
-from sphref.scene import build_scene
-from sphref.scenes import tait_column_density
+from sphref.scenes import build_scene
+from sphref.eos import tait_column_density
 
 from ..harness import Case, Expect
 

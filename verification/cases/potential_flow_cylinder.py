@@ -15,8 +15,11 @@ from sphref.kernels import kernel_w
 from sphref.lattice import square_lattice
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner
-from sphref.scene import SOLVER_DEFAULTS, Scene, build_scene
-from sphref.scenes import StreamRamp, _kernel, place_cylinder
+from sphref.scene import SOLVER_DEFAULTS, Scene
+from sphref.scenes import build_scene
+from sphref.fill import place_cylinder
+from sphref.momentum import StreamRamp
+from sphref.scenes.common import scene_kernel
 
 from ..harness import Case, Expect
 
@@ -89,7 +92,7 @@ def _static_scene(method: str, n: int):
          "cylinder_pressure": "surface", "cylinder_layers": 0, "cylinder_sampling": "mls",
          "cylinder_mk_strength": 0.01, "cylinder_fill": "rings", **spec,
          "cylinder_x": 0.0, "cylinder_y": 0.0, "cylinder_d": D}
-    k = _kernel(s, dx)
+    k = scene_kernel(s, dx)
     half = 4.0 * D
     x, y = square_lattice((-half, half), (-half, half), dx)
     fluid, cyl = place_cylinder(Fluid.new(x, y, RHO0, RHO0 * dx * dx), s, k, [], dx)
@@ -212,7 +215,7 @@ def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
 def measure_dynamic(method: str, n: int) -> dict:
     scene = build_scene("cylinder_stream", {**METHODS[method], "d_over_dx": n,
                                             "cylinder_d": D, "series_dt": 0.002})
-    stream, cyl, H = scene.stream, scene.cylinder, scene.params["domain_over_d"] * D
+    stream, cyl, H = scene.forcing, scene.cylinder, scene.params["domain_over_d"] * D
     block = blockage_factor(A, H)            # F = rho pi a^2 f (1 - c) / (1 + c)
     slow = 1.0 / (1.0 + math.pi * A * A / (H * H))   # mean stream: U' = f / (1 + c)
     runner = Runner(scene)

@@ -1,0 +1,150 @@
+"""The fluid around a cylinder at t = 0: the ring fill and its packing by particle shifting."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .particles import Fluid
+from .scene import lattice_mass
+
+
+def ring_radii(a: float, dx: float, n_rings: int):
+    """Radii a + (l + 1/2) dx, l = 0 .. n_rings - 1, and round(2 pi r / dx) particles on each."""
+    radii = [a + (l + 0.5) * dx for l in range(n_rings)]
+    return radii, [int(round(2.0 * math.pi * r / dx)) for r in radii]
+
+
+def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None,
+                   placed_by: str | None = None):
+    """The scene's cylinder (settings ``cylinder*``), and the fluid around it.
+
+    ``cylinder_fill=rings`` (default): the lattice is removed within one support radius (rounded
+    up to whole dx) of the surface and replaced by concentric rings at a + (l + 1/2) dx, each
+    with round(2 pi r / dx) particles of mass rho dx^2 (staggered by half a spacing from ring
+    to ring): the mirror image of the virtual rings at a - (l + 1/2) dx, as the lattice's first
+    row is of the mirrors at a straight wall.  No particle starts closer than dx/2 to the
+    surface and the fluid's volume is right; the seam with the lattice lies a support radius
+    away.  ``cylinder_fill=lattice``: the square lattice, less the particles closer than
+    ``cylinder_clearance`` dx to the surface (0.5: measured to avoid penetration at D/dx = 10;
+    costs a volume of about 2 pi a clearance dx).  ``rho_of(x, y)`` gives the initial density
+    of new particles (default: rho0).  A cylinder closer to a wall than one support radius is
+    refused: its virtual particles would need mirror images of their own.  ``placed_by`` names
+    the scene's own settings that placed the cylinder (for the error messages; default its
+    centre and diameter).
+    """
+    method = s.get("cylinder", "none")
+    if method == "none":
+        return fluid, None
+    from .boundaries import make_cylinder
+    d = s["cylinder_d"]
+    if d <= 0.0:
+        raise ValueError(f"setting cylinder_d={d:g} must be > 0 when cylinder={method}")
+    xc, yc, a = s["cylinder_x"], s["cylinder_y"], 0.5 * d
+    where = placed_by or f"cylinder_x={xc:g}, cylinder_y={yc:g}, cylinder_d={d:g}"
+    support = (f"one support radius ({kernel.support:.4g} m = R h, h = h_over_dx dx, "
+               f"dx={dx:.4g} m)")
+    for w in walls:
+        gap = float(w.signed_distance(np.array([xc]), np.array([yc]), 0.0)[0]) - a
+        if gap < kernel.support:
+            raise ValueError(f"settings {where}: the gap {gap:g} m to the wall '{w.name}' must "
+                             f"be at least {support}")
+    reach = a + kernel.support
+    if fluid.n and (xc - reach < fluid.x.min() - 0.5 * dx or xc + reach > fluid.x.max() + 0.5 * dx
+                    or yc - reach < fluid.y.min() - 0.5 * dx or yc + reach > fluid.y.max() + 0.5 * dx):
+        raise ValueError(
+            f"settings {where}: the cylinder (centre ({xc:g}, {yc:g}) m) and {support} around it "
+            f"must lie inside the water, x in "
+            f"[{fluid.x.min() + reach:.4g}, {fluid.x.max() - reach:.4g}] m and y in "
+            f"[{fluid.y.min() + reach:.4g}, {fluid.y.max() - reach:.4g}] m for its centre")
+    cyl = make_cylinder(method, xc, yc, d, dx, kernel, s["cylinder_layers"],
+                        s["cylinder_pressure"], s["cylinder_sampling"], s["cylinder_mk_strength"],
+                        viscous=s["viscosity"] != "none")
+    gap = cyl.signed_distance(fluid.x, fluid.y)
+    if s.get("cylinder_fill", "rings") == "lattice":
+        keep = gap >= s["cylinder_clearance"] * dx
+        return Fluid.new(fluid.x[keep], fluid.y[keep], fluid.rho[keep], fluid.m[keep],
+                         fluid.u[keep], fluid.v[keep]), cyl
+    n_rings = int(math.ceil(kernel.support / dx))
+    keep = gap >= n_rings * dx
+    radii, counts = ring_radii(a, dx, n_rings)
+    th = np.concatenate([2.0 * math.pi * (np.arange(c) + 0.5 * (l % 2)) / c
+                         for l, c in enumerate(counts)])
+    r = np.concatenate([np.full(c, rr) for rr, c in zip(radii, counts)])
+    xr, yr = xc + r * np.cos(th), yc + r * np.sin(th)
+    inside = np.ones(xr.size, bool)     # rings cut by a wall or the domain are not placed
+    for w in walls:
+        inside &= w.signed_distance(xr, yr, 0.0) > 0.5 * dx
+    xr, yr = xr[inside], yr[inside]
+    rho_r = np.full(xr.size, float(s["rho0"])) if rho_of is None else rho_of(xr, yr)
+    x = np.concatenate([fluid.x[keep], xr])
+    y = np.concatenate([fluid.y[keep], yr])
+    rho = np.concatenate([fluid.rho[keep], rho_r])
+    filled = Fluid.new(x, y, rho, lattice_mass(rho, dx))
+    if s.get("cylinder_fill", "rings") == "packed":
+        filled = pack_near_cylinder(filled, cyl, walls, kernel, dx, n_rings + PACK_EXTRA_ROWS,
+                                    float(s["rho0"]), rho_of, placed_by=where)
+    return filled, cyl
+
+
+PACK_EXTRA_ROWS = 4      # the packed region: the rings and this many lattice rows beyond them
+PACK_ITERATIONS = 60     # measured at D/dx = 8: std of C near the cylinder 0.025 -> 0.0025
+
+
+def pack_near_cylinder(fluid: Fluid, cyl, walls, kernel, dx: float, reach: float, rho0: float,
+                       rho_of=None, iterations: int = PACK_ITERATIONS,
+                       placed_by: str = "") -> Fluid:
+    """Relax the ring fill and its seam with the lattice by particle shifting (our choice).
+
+    The shifting of Lind et al. (2012, J. Comput. Phys. 231, 1499-1523), used here as a
+    packing of the initial state, not in the time loop: each particle within ``reach`` dx of
+    the surface moves down the gradient of the particle concentration
+
+        C_a = sum_b V_b W_ab,   dr_a = -(h^2 / 4) grad C_a   (at most dx / 10 per iteration),
+
+    the sources b being the fluid, its wall mirrors and the cylinder's virtual particles (the
+    solid as particles), so the seam's gaps and overlaps even out.  The particles farther
+    out stay on the lattice.  The densities are reset to ``rho_of`` at the new positions,
+    masses rho dx^2.  Measured in the flume at D/dx = 8 (docs/choices.md): the spurious speed
+    at the seam after 0.5 s fell from 0.075 to 0.027 m/s (RMS).  A packed region that reaches
+    the free surface is refused (the surface's concentration deficit would pull it apart).
+    """
+    from .operators import kernel_sums
+    from .neighbours import find_neighbours
+    from .walls import make_ghosts
+    if not cyl.has_virtual:
+        raise ValueError(f"setting cylinder_fill=packed needs virtual particles (cylinder = eq31, marrone2011 "
+                         f"or adami2012), not cylinder={cyl.method}; use cylinder_fill=rings")
+    x, y = fluid.x.copy(), fluid.y.copy()
+    V = fluid.m / fluid.rho
+    move = np.nonzero(cyl.signed_distance(x, y) < reach * dx)[0]
+    h2 = kernel.h ** 2
+
+    def sums(x, y, q):
+        g = make_ghosts(Fluid.new(x, y, fluid.rho, fluid.m), walls, 0.0, kernel.support)
+        xs = np.concatenate([x, g.x, cyl.xk])
+        ys = np.concatenate([y, g.y, cyl.yk])
+        Vs = np.concatenate([V, V[g.src], np.full(cyl.nk, cyl.V)])
+        nb = find_neighbours(xs, ys, kernel.support, xq=x[q], yq=y[q])
+        return kernel_sums(nb, x[q], y[q], xs, ys, Vs, kernel)
+
+    C_all, _ = sums(x, y, np.arange(x.size))
+    surface = np.nonzero(C_all < 0.75 * np.median(C_all))[0]
+    if surface.size:
+        d2 = np.min((x[move, None] - x[None, surface]) ** 2 + (y[move, None] - y[None, surface]) ** 2,
+                    axis=1)
+        if (d2 < kernel.support ** 2).any():
+            raise ValueError(f"settings cylinder_fill=packed, {placed_by}, dx={dx:.4g}: the packed "
+                             "region (the rings and "
+                             f"{PACK_EXTRA_ROWS} rows beyond) reaches the free surface; "
+                             "use cylinder_fill=rings or a deeper cylinder")
+    for _ in range(iterations):
+        _, grad = sums(x, y, move)
+        sx, sy = -0.25 * h2 * grad[:, 0], -0.25 * h2 * grad[:, 1]
+        step = np.hypot(sx, sy)
+        cap = np.where(step > 0.1 * dx, 0.1 * dx / np.maximum(step, 1e-300), 1.0)
+        x[move] += sx * cap
+        y[move] += sy * cap
+    rho = fluid.rho.copy()
+    rho[move] = rho_of(x[move], y[move]) if rho_of is not None else rho0
+    return Fluid.new(x, y, rho, lattice_mass(rho, dx))

@@ -1,0 +1,133 @@
+"""The paper's experiment: a flume with a piston generator and a cylinder near the bottom."""
+from __future__ import annotations
+
+
+from ..eos import tait_column_density
+from ..fill import place_cylinder
+from ..gauges import GAUGES, highest_particle_gauge, volume_gauge
+from ..momentum import body_force
+from ..particles import Fluid
+from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
+from ..walls import SLIPS, Wall
+from .common import cylinder_term, resting_water, scene_kernel, terms_of
+
+
+@scene(
+    Param("depth", 0.3, "m", "still-water depth d", 0.02, 10.0),
+    Param("length", 3.0, "m", "basin length from the generator plate to the far wall", 0.2, 100.0),
+    Param("dx", 0.0125, "m", "particle spacing (make run: 0.0125 m, D/dx = 8)", 1e-4, 0.1),
+    Param("d_over_dx", 0, "-", "resolution D/dx; sets dx = cylinder_d / d_over_dx (0 = use dx)",
+          0, 1000),
+    Param("generator", "half", "-", "piston program: half (Fig. 5a) or finite (Fig. 5b) pulse",
+          choices=("half", "finite")),
+    Param("A_m", 0.2, "m/s", "velocity amplitude A_m of eq. (48)", 0.0, 10.0),
+    Param("eta", 10.0, "1/s", "growth parameter eta of eq. (48)", 0.01, 1e4),
+    Param("n", 3, "-", "order n of eq. (48)", 0, 20),
+    Param("t_d", 1.0, "s", "pulse duration: the time between the shifted copies of eq. (48)", 1e-3, 1e3),
+    Param("piston_slip", "free", "-", "generator plate free-slip or no-slip", choices=SLIPS),
+    Param("wall_slip", "free", "-", "bottom and far wall free-slip or no-slip", choices=SLIPS),
+    Param("cylinder", "marrone2011", "-", "cylinder boundary: marrone2011 (default: fixed ghost "
+          "particles, docs/cylinder.md), eq31 (the paper), adami2012, monaghan_kajtar2009, "
+          "none (the same flume without it)", choices=CYLINDER_METHODS),
+    Param("cylinder_pressure", "balance", "-",
+          "pressure of the virtual particles: balance (default here), adami or surface",
+          choices=CYLINDER_PRESSURES),
+    *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
+                                                    "cylinder_d", "cylinder_pressure",
+                                                    "cylinder_fill")],
+    Param("cylinder_fill", "packed", "-",
+          "fluid near the cylinder at t = 0: packed (default here: the ring fill relaxed by "
+          "particle shifting; measured 2.8x less spurious speed at the seam at D/dx = 8), "
+          "rings or lattice", choices=("rings", "packed", "lattice")),
+    Param("cylinder_d", 0.1, "m", "cylinder diameter D", 0.005, 10.0),
+    Param("cylinder_x", 1.5, "m", "distance of the cylinder's centre from the plate at rest",
+          0.0, 100.0),
+    Param("cylinder_gap", 0.05, "m", "gap between the cylinder and the bottom", 0.0, 10.0),
+    Param("gauges", GAUGES, "m", "wave gauges: x positions of the free-surface elevation records",
+          0.0, 1e3),
+    Param("gauge_method", "volume", "-", "how a gauge reads the surface: volume (the water "
+          "column's SPH volume, smoothed over h, minus its value at rest) or highest (the "
+          "highest particle within dx, plus dx/2)", choices=("volume", "highest")),
+    Param("preset", "default", "-", "default (sound-speed rule, automatic dt) or paper "
+          "(P0 = 1e3 Pa, dt = 2e-4 s, inviscid; eq31 with Adami's pressure, eq. 53, no shifting)",
+          choices=("default", "paper")),
+    Param("t_end", 1.8, "s", "end of the run (the crest has passed the cylinder by 1.5 s)",
+          0.0, 1e5),
+    Param("series_dt", 0.01, "s", "interval of rows in series.csv (and cylinder_pressure.csv)",
+          1e-7, 1e6),
+    Param("output_dt", 0.25, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
+)
+
+
+def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d, piston_slip,
+                   wall_slip, cylinder_d, cylinder_x, cylinder_gap, gauges, gauge_method, preset,
+                   t_end, **s) -> Scene:
+    """The paper's experiment (Fig. 4): a basin with a piston generator and a cylinder near the bottom.
+
+    The dimensions are a laboratory flume's (the paper gives none; NOTES.md): water depth
+    0.3 m, basin 3 m from the plate at rest to the far wall, a cylinder of D = 0.1 m with its
+    centre 1.5 m from the plate and a gap of 0.05 m (D/2) to the bottom, so its top is at
+    0.15 m, half the depth.  The generator is the piston of eq. (48) (``sphref.generator``):
+    a moving free-slip (or no-slip) mirror wall, with its corner with the bottom.  With the
+    default A_m = 0.2 m/s (A_m / sqrt(g d) = 0.12) the long-wave elevation is d A_m / sqrt(g d)
+    = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s,
+    an inviscid fluid and the paper's method: eq. (31) (with Adami's pressure), eq. (53)
+    every ``reinit_every`` steps, no shifting.  Series columns ``eta_<x>`` are the free-surface elevations at the
+    gauges, read as ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
+    """
+    from ..generator import Piston, piston_wall
+    if d_over_dx:
+        dx = cylinder_d / d_over_dx
+    if preset == "paper":
+        s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
+             "density_filter": "reinit", "shifting": "none"}
+        if s["cylinder"] != "none":
+            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
+    piston = Piston(generator, A_m, eta, n, t_d)
+    u_max = max(piston.max_speed(), A_m)
+    size = f"depth={depth:g}, length={length:g}, " + (f"d_over_dx={d_over_dx:g}" if d_over_dx
+                                                       else f"dx={dx:g}")
+    fluid, c0, P0 = resting_water((0.0, length), (0.0, depth), depth, dx, s, depth, u_max, size)
+    walls = [piston_wall(piston, 0.0, piston_slip), Wall.fixed("right", 0, length, -1, wall_slip),
+             Wall.fixed("bottom", 1, 0.0, +1, wall_slip)]
+    kernel = scene_kernel(s, dx)
+    cs = {**s, "cylinder_x": cylinder_x, "cylinder_y": cylinder_gap + 0.5 * cylinder_d,
+          "cylinder_d": cylinder_d}
+    if cylinder_x - 0.5 * cylinder_d - piston.max_displacement() < kernel.support and \
+            cs["cylinder"] != "none":
+        raise ValueError(f"settings cylinder_x={cylinder_x:g}, cylinder_d={cylinder_d:g}: the "
+                         f"plate's stroke ({piston.max_displacement():.3g} m, from generator="
+                         f"{generator}, A_m={A_m:g}, eta={eta:g}, n={n:g}, t_d={t_d:g}) would "
+                         f"reach the cylinder")
+    fluid, cyl = place_cylinder(fluid, cs, kernel, walls, dx, lambda x, y: tait_column_density(
+        depth - y, s["rho0"], P0, s["gamma"], s["gravity"]), placed_by=f"cylinder_x={cylinder_x:g}, "
+        f"cylinder_gap={cylinder_gap:g}, cylinder_d={cylinder_d:g}, {size}")
+    gauges = tuple(float(x) for x in gauges)
+    g = s["gravity"]
+    h = s["h_over_dx"] * dx
+    if gauge_method == "volume":
+        datum = {xg: volume_gauge(fluid, xg, h) for xg in gauges}   # the water column at rest
+
+        def read(f, xg):
+            return volume_gauge(f, xg, h) - datum[xg]
+    else:
+        def read(f, xg):
+            return highest_particle_gauge(f, xg, dx) - depth
+
+    def diagnostics(f: Fluid, t: float) -> dict:
+        out = {"piston_x": float(piston.displacement(t)), "piston_u": float(piston.velocity(t))}
+        for xg in gauges:
+            out[f"eta_{xg:g}"] = float(read(f, xg))
+        return out
+
+    params = dict(depth=depth, length=length, dx=dx, d_over_dx=d_over_dx, generator=generator,
+                  A_m=A_m, eta=eta, n=n, t_d=t_d, piston_slip=piston_slip, wall_slip=wall_slip,
+                  cylinder_d=cylinder_d, cylinder_x=cylinder_x, cylinder_gap=cylinder_gap,
+                  gauges=gauges, gauge_method=gauge_method, preset=preset, t_end=t_end, **s)
+    return Scene("cylinder_flume", params, fluid, kernel, walls,
+                   domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth),
+                   u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
+                   diagnostics=diagnostics, cylinder=cyl, forcing=piston,
+                   terms=terms_of(cs, walls) + cylinder_term(cs)
+                   + [f"piston {generator} pulse, eq. (48): A_m = {A_m:g} m/s, eta = {eta:g} 1/s, "
+                      f"n = {n}, t_d = {t_d:g} s"])

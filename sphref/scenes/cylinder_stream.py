@@ -1,0 +1,83 @@
+"""A fixed cylinder in a stream started from rest by a body force."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..fill import place_cylinder
+from ..lattice import square_lattice
+from ..momentum import StreamRamp
+from ..particles import Fluid
+from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, lattice_mass, scene
+from ..timestep import resolve_sound_speed
+from ..walls import Wall
+from .common import cylinder_term, scene_kernel, terms_of
+
+
+@scene(
+    Param("cylinder", "marrone2011", "-", "cylinder boundary: marrone2011 (default: fixed ghost "
+          "particles, docs/cylinder.md), eq31 (the paper), adami2012, monaghan_kajtar2009",
+          choices=CYLINDER_METHODS[1:]),
+    Param("cylinder_pressure", "balance", "-", "pressure of the virtual particles: balance "
+          "(default here), surface or adami", choices=CYLINDER_PRESSURES),
+    Param("cylinder_fill", "packed", "-", "fluid near the cylinder at t = 0: packed (default "
+          "here), rings or lattice", choices=("rings", "packed", "lattice")),
+    Param("shifting_region", "fluid", "-", "shifted particles: fluid (default here: no free "
+          "surface) or cylinder", choices=("fluid", "cylinder")),
+    *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
+                                                    "cylinder_d", "cylinder_pressure",
+                                                    "cylinder_fill")],
+    Param("cylinder_d", 0.1, "m", "cylinder diameter D", 1e-4, 100.0),
+    Param("d_over_dx", 20, "-", "resolution D / dx", 4, 1000),
+    Param("domain_over_d", 8.0, "-", "channel height H and periodic length, in diameters", 3.0, 100.0),
+    Param("f0", 1.0, "m/s^2", "final body force f0 along x", 1e-6, 1e3),
+    Param("gravity", 0.0, "m/s^2", "no gravity: the stream is driven along x", 0.0, 0.0),
+    Param("t_end", 0.0, "s", "end of the run; 0 = when the stream has travelled half a radius",
+          0.0, 1e5),
+    Param("series_dt", 0.002, "s", "interval of rows in series.csv", 1e-7, 1e6),
+    Param("output_dt", 0.05, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
+)
+
+
+def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end, **s) -> Scene:
+    """A fixed cylinder in a stream started from rest by a smooth uniform body force.
+
+    The channel is periodic in x (length L = H) with free-slip mirror walls at y = 0 and y = H
+    = ``domain_over_d`` D; the cylinder sits at the centre (blockage D / H).  The fluid starts
+    at rest with rho = rho0; the body force ramps as :class:`StreamRamp`.  Diagnostics: the
+    far-field stream U(t) of the ramp and the distance s(t) it has travelled.  The reference
+    for the early flow is potential flow (verification case ``potential_flow_cylinder``).
+    """
+    from ..neighbours import periodic_box
+    D = cylinder_d
+    dx = D / d_over_dx
+    H = domain_over_d * D
+    stream = StreamRamp(f0, 0.5 * D)
+    t_half = stream.time_at(0.25 * D)   # the stream has travelled half a radius
+    t_end = t_end or t_half
+    u_max = stream.U(max(t_end, t_half))  # the sound speed does not depend on a short t_end
+    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
+                                 u_max)
+    x, y = square_lattice((0.0, H), (0.0, H), dx,
+                          f"d_over_dx={d_over_dx:g}, domain_over_d={domain_over_d:g}")
+    rho = np.full(x.size, s["rho0"])
+    fluid = Fluid.new(x, y, rho, lattice_mass(rho, dx))
+    walls = [Wall.fixed("bottom", 1, 0.0, +1, "free"), Wall.fixed("top", 1, H, -1, "free")]
+    kernel = scene_kernel(s, dx)
+    cs = {**s, "cylinder": cylinder, "cylinder_x": 0.5 * H, "cylinder_y": 0.5 * H,
+          "cylinder_d": D}
+    fluid, cyl = place_cylinder(fluid, cs, kernel, walls, dx, placed_by=f"cylinder_d={D:g}, "
+                                f"domain_over_d={domain_over_d:g}, d_over_dx={d_over_dx:g}")
+
+    def diagnostics(f: Fluid, t: float) -> dict:
+        return {"U_stream": stream.U(t), "s_stream": stream.s(t), "f_body": stream.f(t),
+                "u_mean": float(np.sum(f.m * f.u) / np.sum(f.m))}
+
+    params = dict(cylinder_d=D, d_over_dx=d_over_dx, domain_over_d=domain_over_d, f0=f0,
+                  t_end=t_end, dx=dx, **{**s, "cylinder": cylinder})
+    return Scene("cylinder_stream", params, fluid, kernel, walls,
+                   box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H),
+                   u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
+                   diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl, forcing=stream,
+                   terms=terms_of(cs, walls) + cylinder_term(cs) + [f"body force f0 = {f0:g} m/s^2 "
+                                                                  f"along x, sin^2 ramp over "
+                                                                  f"{stream.T:.4g} s"])

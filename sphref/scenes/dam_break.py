@@ -1,0 +1,59 @@
+"""The dam break of Koshizuka & Oka (1996)."""
+from __future__ import annotations
+
+import math
+
+from ..eos import tait_column_density
+from ..fill import place_cylinder
+from ..momentum import body_force
+from ..particles import Fluid
+from ..scene import CYLINDER_PARAMS, Param, Scene, scene
+from ..walls import SLIPS
+from .common import cylinder_term, resting_water, scene_kernel, tank_walls, terms_of
+
+
+@scene(
+    Param("column_width", 0.146, "m", "width a of the water column (Koshizuka & Oka 1996)", 0.001, 100.0),
+    Param("column_height", 0.292, "m", "height of the water column (2a)", 0.001, 100.0),
+    Param("tank_length", 0.584, "m", "tank length (4a)", 0.001, 1000.0),
+    Param("dx", 0.146 / 40, "m", "particle spacing", 1e-5, 1.0),
+    Param("wall_slip", "free", "-", "mirror walls free-slip or no-slip", choices=SLIPS),
+    Param("t_end", 1.0, "s", "end of the run", 0.0, 1e5),
+    Param("output_dt", 0.05, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
+    *CYLINDER_PARAMS,
+)
+
+
+def dam_break(*, column_width, column_height, tank_length, dx, wall_slip, t_end, **s) -> Scene:
+    """A water column collapsing in a tank (Koshizuka & Oka 1996; Martin & Moyce 1952).
+
+    The column (width a, height 2a) rests against the left wall of a tank of length 4a, open
+    at the top, in hydrostatic equilibrium at t = 0.  Diagnostics: the surge front x_front
+    (the largest x of the fluid) and its dimensionless forms x_front / a and t sqrt(2 g / a).
+    """
+    if column_width >= tank_length:
+        raise ValueError(f"setting column_width={column_width} must be smaller than tank_length={tank_length}")
+    u_max = math.sqrt(2.0 * s["gravity"] * column_height)
+    fluid, c0, P0 = resting_water((0.0, column_width), (0.0, column_height), column_height, dx,
+                                   s, column_height, u_max, f"column_width={column_width:g}, "
+                                   f"column_height={column_height:g}, dx={dx:g}")
+    walls = tank_walls(tank_length, wall_slip)
+    kernel = scene_kernel(s, dx)
+    fluid, cyl = place_cylinder(fluid, s, kernel, walls, dx, lambda x, y: tait_column_density(
+        column_height - y, s["rho0"], P0, s["gamma"], s["gravity"]))
+    a = column_width
+    g = s["gravity"]
+
+    def diagnostics(f: Fluid, t: float) -> dict:
+        front = float(f.x.max() + 0.5 * dx)
+        return {"front_x": front, "front_over_a": front / a,
+                "T_sqrt_2g_over_a": t * math.sqrt(2.0 * g / a) if g > 0 else 0.0}
+
+    params = dict(column_width=column_width, column_height=column_height,
+                  tank_length=tank_length, dx=dx, wall_slip=wall_slip, t_end=t_end, **s)
+    return Scene("dam_break", params, fluid, kernel, walls,
+                 # the tank is open at the top; the guard's box reaches 10 column heights
+                 domain=(0.0, tank_length, 0.0, 10.0 * column_height),
+                 u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
+                 diagnostics=diagnostics, terms=terms_of(s, walls) + cylinder_term(s),
+                 cylinder=cyl)
