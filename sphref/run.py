@@ -1,10 +1,7 @@
 """The run loop: time steps, the stability guard, the series, snapshots and checkpoints."""
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import shutil
 import signal
 import threading
 import time
@@ -20,6 +17,7 @@ from . import io
 from .eos import tait_pressure
 from .integrator import Solver
 from .particles import Fluid
+from .rundir import RunDirectory
 from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
@@ -93,8 +91,8 @@ class Runner:
         self.solver = Solver(scene)
         self._warned_force = False
         self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
-        self._lock = None     # the run directory's lock, held from start or resume to the end
-        self.run_dir = Path(run_dir) if run_dir else None
+        self.dir = RunDirectory(run_dir, self.params_hash) if run_dir else None
+        self.run_dir = self.dir.path if self.dir is not None else None
         s = scene.params
         self.fixed_dt = float(s["dt"])
         self.cfl = float(s["cfl"])
@@ -203,49 +201,29 @@ class Runner:
     # -- the loop ----------------------------------------------------------------------------
     def run(self, t_end: float | None = None, fluid: Fluid | None = None, clock: dict | None = None,
             progress: bool = True) -> RunResult:
+        """Advance to ``t_end`` (landing on it exactly) from ``fluid`` and ``clock`` (default:
+        the scene's initial state), writing the run directory's outputs on the way."""
         t_end = self.scene.t_end if t_end is None else float(t_end)
         fluid = self.scene.fluid.copy() if fluid is None else fluid
         clock = clock or {"t": 0.0, "step": 0, "next_output": 0.0, "next_series": 0.0,
                           "snapshot": 0, "reflections": 0}
-        self.solver.reflections = int(clock.get("reflections", 0))
-        if "hood_t" in clock and self.solver.hood is None:   # resumed: the kept list as it was
-            self.solver.restore_neighbourhood(fluid, clock["hood_x"], clock["hood_y"],
-                                              clock["hood_t"], float(clock["t"]))
-        self.solver.rebuilds = int(clock.get("rebuilds", 0))
-        self.solver.cylinder_reflections = int(clock.get("cylinder_reflections", 0))
+        self._restore_solver(fluid, clock)
         t, step = float(clock["t"]), int(clock["step"])
         next_out, next_ser = float(clock["next_output"]), float(clock["next_series"])
         snap = int(clock["snapshot"])
         rows, kept = [], []  # rows not yet on disk, and every row of this call
         self._pressure_rows, self._pressure_all = [], []  # the same for cylinder_pressure.csv
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=round(t_end, 12), initial=round(t, 12), unit="s(sim)",
-                       desc=self.scene.name,
-                       bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
-                                  "[{elapsed}<{remaining}, {rate_fmt}{postfix}]")
+        bar = self._progress_bar(t, t_end) if progress else None
         wall0 = time.perf_counter()
         dt = self.time_step(fluid)
         threads_before = numba.get_num_threads()
         numba.set_num_threads(min(self.threads, numba.config.NUMBA_NUM_THREADS))
-        if step == 0:
-            try:
-                self.check(fluid, step, t)
-            except InstabilityError as err:   # nothing ran: the settings made a bad state
-                if self.run_dir is not None:
-                    io.write_status(self.run_dir, state="invalid", message=str(err))
-                self.release_lock()
-                numba.set_num_threads(threads_before)
-                if bar is not None:
-                    bar.close()
-                raise ValueError(f"the initial state of {self.scene.name} is invalid before "
-                                 f"any step ({str(err).split(': ', 1)[-1]}): check the "
-                                 f"settings; no last_good state was written") from None
         self._interrupt = False
         old_handler = self._catch_ctrl_c()
         carry = None   # (state, clock) of the last full step when the run lands on t_end
         try:
+            if step == 0:
+                self._check_initial(fluid)
             while True:
                 if self._interrupt:
                     raise KeyboardInterrupt
@@ -258,8 +236,10 @@ class Runner:
                 due = t >= next_out - 1e-12
                 if due or at_end:
                     next_out += self.output_dt if due else 0.0
-                    clock = self.clock(t, step, next_out, next_ser, snap + 1)
-                    self.write_outputs(fluid, t, step, snap, clock, rows)
+                    if self.dir is not None:
+                        self.dir.write_output(fluid, self.pressure(fluid), t, step, snap,
+                                              self.clock(t, step, next_out, next_ser, snap + 1),
+                                              rows, self._take_frames())
                     rows = []
                     snap += 1
                 if at_end:
@@ -278,21 +258,18 @@ class Runner:
                     if step % 50 == 0:
                         bar.set_postfix_str(f"step {step}, dt {dt:.3g} s", refresh=False)
         except KeyboardInterrupt:
-            if self.run_dir is not None:     # keep what was done: a checkpoint at this state
-                self.append_series(rows)
-                io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
-                                    self.clock(t, step, next_out, next_ser, snap))
-                io.write_status(self.run_dir, state="interrupted", t=t, step=step)
+            if self.dir is not None:     # keep what was done: a checkpoint at this state
+                self.dir.write_interrupted(fluid, self.clock(t, step, next_out, next_ser, snap),
+                                           rows, self._take_frames())
             raise Interrupted(t, step, self.run_dir) from None
-        except OSError as err:           # disk full, permissions: say so in the status if it can
-            if self.run_dir is not None:
-                with contextlib.suppress(OSError):
-                    io.write_status(self.run_dir, state="failed", t=t, step=step,
-                                    message=f"{type(err).__name__}: {err}")
+        except OSError as err:
+            if self.dir is not None:
+                self.dir.note_system_error(err, t, step)
             raise
         except InstabilityError as err:
-            if self.run_dir is not None:
-                self.write_failure(fluid, t, step, err, rows)
+            if self.dir is not None:
+                self.dir.write_failure(fluid, self.pressure(fluid), self.clock(t, step, t, t, -1),
+                                       err, rows, self._take_frames())
             # nothing is lost: the rows up to the last good state travel with the error
             err.series, err.cylinder_pressure = self.collected(kept)
             raise
@@ -305,12 +282,45 @@ class Runner:
                 bar.close()
             self.release_lock()
         wall = time.perf_counter() - wall0
-        if self.run_dir is not None:
-            io.write_status(self.run_dir, state="finished", t=t, step=step, wall_s=wall)
+        if self.dir is not None:
+            self.dir.write_status(state="finished", t=t, step=step, wall_s=wall)
         series, pressure = self.collected(kept)
         if carry is None:
             carry = (fluid, self.clock(t, step, next_out, next_ser, snap))
         return RunResult(fluid, t, step, series, wall, dt, carry[1], pressure, carry[0])
+
+    def _restore_solver(self, fluid: Fluid, clock: dict) -> None:
+        """The solver's counters and kept neighbour list as the clock says (a resume)."""
+        self.solver.reflections = int(clock.get("reflections", 0))
+        if "hood_t" in clock and self.solver.hood is None:   # resumed: the kept list as it was
+            self.solver.restore_neighbourhood(fluid, clock["hood_x"], clock["hood_y"],
+                                              clock["hood_t"], float(clock["t"]))
+        self.solver.rebuilds = int(clock.get("rebuilds", 0))
+        self.solver.cylinder_reflections = int(clock.get("cylinder_reflections", 0))
+
+    def _progress_bar(self, t: float, t_end: float):
+        from tqdm import tqdm
+        return tqdm(total=round(t_end, 12), initial=round(t, 12), unit="s(sim)",
+                    desc=self.scene.name,
+                    bar_format="{desc}: {percentage:3.0f}%|{bar}| t={n:.4g}/{total:.4g} s "
+                               "[{elapsed}<{remaining}, {rate_fmt}{postfix}]")
+
+    def _check_initial(self, fluid: Fluid) -> None:
+        """A state that fails the guard before any step is a settings error, not an
+        instability: no last_good state is written."""
+        try:
+            self.check(fluid, 0, 0.0)
+        except InstabilityError as err:
+            if self.dir is not None:
+                self.dir.write_status(state="invalid", message=str(err))
+            raise ValueError(f"the initial state of {self.scene.name} is invalid before any "
+                             f"step ({str(err).split(': ', 1)[-1]}): check the settings; no "
+                             f"last_good state was written") from None
+
+    def _take_frames(self) -> list:
+        """The cylinder's p(theta) frames not yet on disk (handed over once)."""
+        frames, self._pressure_rows = self._pressure_rows, []
+        return frames
 
     def advance(self, fluid: Fluid, t: float, step: int, dt: float) -> Fluid:
         """One step of eqs. (54)-(55) from (t, step), checked, with eq. (53) and the reorder
@@ -341,11 +351,9 @@ class Runner:
         rows.append(self.series_row(landed, t_end, step + 1, t_end - t))
         kept.append(rows[-1])
         self.solver.restore_state(kept_state)
-        if self.run_dir is not None:
-            self.append_series(rows)
-            io.write_snapshot(self.run_dir, snap, t_end, step + 1, landed, self.pressure(landed))
-            io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
-                                {**clock, "params_hash": self.params_hash})
+        if self.dir is not None:
+            self.dir.write_landing(landed, self.pressure(landed), t_end, step + 1, snap, fluid,
+                                   clock, rows, self._take_frames())
         return landed
 
     def clock(self, t: float, step: int, next_out: float, next_ser: float, snapshot: int,
@@ -360,34 +368,9 @@ class Runner:
 
     # -- run directory -----------------------------------------------------------------------
     def start(self, force: bool = False) -> None:
-        """Create the run directory; refuse one that holds anything unless ``force`` and it is
-        recognisably a sphref run directory (``io.is_run_directory``), which is then moved
-        aside and removed only once the new run directory has been written."""
-        d = self.run_dir
-        old = None
-        if d.is_symlink():
-            raise FileExistsError(f"--out {d} is a symbolic link (to {os.readlink(d)}); give the "
-                                  f"path of a directory, not of a link")
-        for parent in d.parents:
-            if parent.exists() and not parent.is_dir():
-                raise FileExistsError(f"--out {d} lies under {parent}, which is a file")
-        if d.exists() and not d.is_dir():
-            raise FileExistsError(f"--out {d} is a file, not a directory")
-        if d.exists() and any(d.iterdir()):
-            if not force:
-                raise FileExistsError(f"run directory {d} already holds files; choose another "
-                                      f"--out or pass --force to replace a sphref run there")
-            io.check_replaceable(d)
-            old = d.with_name(f"{d.name}.replaced-{time.strftime('%Y%m%d-%H%M%S')}")
-            d.rename(old)
-        d.mkdir(parents=True, exist_ok=True)
-        self.hold_lock()
-        io.write_marker(d)
-        io.write_scene(d, self.scene, declared_params(self.scene),
-                       resolved_values(self.scene, self.solver))
-        io.write_status(d, state="running")
-        if old is not None:
-            shutil.rmtree(old)
+        """Create the run directory (``RunDirectory.create``: what --force may replace)."""
+        self.dir.create(self.scene, declared_params(self.scene),
+                        resolved_values(self.scene, self.solver), force)
 
     def _catch_ctrl_c(self):
         """Ctrl-C sets a flag that the loop reads between steps (a signal inside a numba call
@@ -400,53 +383,18 @@ class Runner:
         return signal.signal(signal.SIGINT, handler)
 
     def hold_lock(self) -> None:
-        if self._lock is None:
-            self._lock = io.lock(self.run_dir)
+        if self.dir is not None:
+            self.dir.hold_lock()
 
     def release_lock(self) -> None:
-        if self._lock is not None:
-            self._lock.close()
-            self._lock = None
-
-    def append_series(self, rows: list) -> None:
-        if not rows:
-            return
-        path = self.run_dir / io.SERIES_FILE
-        pd.DataFrame(rows).to_csv(path, mode="a", header=not path.exists(), index=False,
-                                  float_format="%.10g")
-        if getattr(self, "_pressure_rows", None):
-            path = self.run_dir / io.CYLINDER_PRESSURE_FILE
-            pd.concat(self._pressure_rows).to_csv(path, mode="a", header=not path.exists(),
-                                                  index=False, float_format="%.10g")
-            self._pressure_rows = []
+        if self.dir is not None:
+            self.dir.release_lock()
 
     def collected(self, kept: list):
         """This call's series (from disk when there is a run directory) and cylinder pressure."""
-        series = self.read_series() if self.run_dir is not None else pd.DataFrame(kept)
+        series = self.dir.read_series() if self.dir is not None else pd.DataFrame(kept)
         pressure = pd.concat(self._pressure_all, ignore_index=True) if self._pressure_all else None
         return series, pressure
-
-    def read_series(self) -> pd.DataFrame:
-        path = self.run_dir / io.SERIES_FILE
-        return pd.read_csv(path) if path.exists() else pd.DataFrame()
-
-    def write_outputs(self, fluid, t, step, snap, clock, rows) -> None:
-        if self.run_dir is None:
-            return
-        self.append_series(rows)
-        io.write_snapshot(self.run_dir, snap, t, step, fluid, self.pressure(fluid))
-        io.write_checkpoint(self.run_dir / io.CHECKPOINT_FILE, fluid,
-                            {**clock, "params_hash": self.params_hash})
-        io.write_status(self.run_dir, state="running", t=t, step=step)
-
-    def write_failure(self, fluid, t, step, err, rows) -> None:
-        """Keep the last good state: a snapshot ``last_good`` and the checkpoint beside it."""
-        self.append_series(rows)
-        io.write_snapshot(self.run_dir, -1, t, step, fluid, self.pressure(fluid), name="last_good")
-        io.write_checkpoint(self.run_dir / "last_good.npz", fluid,
-                            self.clock(t, step, t, t, -1))
-        io.write_status(self.run_dir, state="unstable", message=str(err), step=err.step, t=err.t,
-                        particles=err.particles[:100].tolist(), last_good_t=t, last_good_step=step)
 
 
 def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> RunResult:
@@ -475,13 +423,5 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
                           f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
     runner.hold_lock()
-    # drop series rows written after the checkpoint: the resumed run writes them again
-    series = runner.read_series()
-    if not series.empty:
-        io.write_csv(series[series["step"] <= clock["step"]], run_dir / io.SERIES_FILE)
-    path = run_dir / io.CYLINDER_PRESSURE_FILE
-    if path.exists():
-        table = pd.read_csv(path)    # by step, as the series: t is stored to 10 digits
-        io.write_csv(table[table["step"] <= clock["step"]], path)
-    io.drop_snapshot_index_after(run_dir, int(clock["step"]))
+    runner.dir.drop_after(int(clock["step"]))   # the resumed run writes those rows again
     return runner.run(t_end, fluid, clock, progress)

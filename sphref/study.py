@@ -142,6 +142,26 @@ MEASURES: dict[str, Callable[[RunRecord], float]] = {
                             wall_crossings)}
 
 
+SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}
+
+
+def measure(name: str) -> Callable[[RunRecord], float]:
+    """A named measure, or ``final:COLUMN``, ``max:COLUMN``, ``min:COLUMN`` of the series."""
+    if name in MEASURES:
+        return MEASURES[name]
+    how, _, column = name.partition(":")
+    if how not in SERIES_MEASURES or not column:
+        raise ValueError(f"measure {name!r} is unknown; allowed: {', '.join(sorted(MEASURES))}, "
+                         f"or final:COLUMN, max:COLUMN, min:COLUMN of the series")
+
+    def of_series(rec: RunRecord) -> float:
+        if column not in rec.series:
+            raise ValueError(f"measure {name!r}: the series has no column {column!r}")
+        return float(SERIES_MEASURES[how](rec.series[column]))
+    of_series.__name__ = name
+    return of_series
+
+
 # -- the study as data ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Check:
@@ -237,9 +257,10 @@ def load_study(path: Path, out: Path | None = None) -> Study:
             raise ValueError(f"study file {path}: axis {name!r} must be a non-empty list")
     measures = tuple(head["measures"])
     for m in measures:
-        if m not in MEASURES:
-            raise ValueError(f"study file {path}: measure {m!r} is unknown; allowed: "
-                             f"{', '.join(sorted(MEASURES))}")
+        try:
+            measure(m)
+        except ValueError as err:
+            raise ValueError(f"study file {path}: {err}") from None
     checks = []
     for c in doc.get("check", []):
         check = Check(**c)
@@ -281,7 +302,7 @@ def run_one(scene: str, settings: dict, measures: tuple) -> dict:
                 row.update(outcome="unstable", t_unstable=float(err.t), reason=str(err))
                 rec = RunRecord(sc, err.series, None, "unstable")
         for m in measures:
-            row[m] = float(MEASURES[m](rec)) if len(rec.series) else math.nan
+            row[m] = float(measure(m)(rec)) if len(rec.series) else math.nan
     except Exception as err:          # noqa: BLE001  (a row that says why, not a lost study)
         row.update(outcome="error", reason=f"{type(err).__name__}: {err}")
         for m in measures:

@@ -11,6 +11,14 @@ observed order between consecutive rungs and gives each method its verdict:
 * ``DEVIATES``   the method misses the exact answer by the amount its formula predicts (an
                  expectation marked ``deviation=True``), and nothing else fails: a finding;
 * ``FAIL``       an expectation does not hold.
+
+The rule for a red ``make verify``: a FAIL is kept for a requirement that sphref's defaults
+miss, or for a surprise nobody has explained yet; it is open work, and the summary
+(``reports/verification.md``) lists it as such.  A known defect of a method, with its
+mechanism explained, is a deviation: an expectation with ``deviation=True`` that states what
+the method gives instead (a predicted value, or a bound where the amount depends on the flow
+and is measured, not predicted), so that the method's verdict is DEVIATES while the defect
+behaves as explained, and FAIL the moment it does not.
 """
 from __future__ import annotations
 

@@ -145,5 +145,12 @@ def write_summary(outdir: Path | None = None) -> Path:
             "Written by `make verify` (tier full) or `make verify-quick`; one row per case and "
             "method. Each case's report is in `verification/<case>.md`.", ""]
     text.append(markdown_table(pd.DataFrame(rows)) if rows else "(no cases run)")
+    failed = [r for r in rows if r["verdict"] == "FAIL"]
+    text += ["", "## Open work", "",
+             "A FAIL is kept for a requirement that sphref's defaults miss or for a surprise "
+             "nobody has explained (the rule: `verification/harness.py`); each is open work, "
+             "with its failed checks in the case's report:", ""]
+    text += [f"- `{r['case']}` / `{r['method']}`: {r['requirement']}" for r in failed] or \
+        ["- none"]
     path.write_text("\n".join(text) + "\n")
     return path

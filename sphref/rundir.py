@@ -1,0 +1,151 @@
+"""A run directory: what a run writes, how it is replaced, locked, resumed and kept whole.
+
+    .sphref-run            marker: this folder was made by sphref (``--force`` replaces only such)
+    scene.toml             [scene], [parameters] (a valid --config), [resolved]
+    status.json            running | finished | interrupted | unstable | failed | invalid
+    series.csv             one row per series_dt (and at the end), with its step
+    cylinder_pressure.csv  p(theta) at each series row, with its step
+    snapshots/             snap_NNNNN.npz / .vtu per output_dt, index.csv, last_good.*
+    checkpoint.npz         the state and clock a resume continues from
+    last_good.npz          after an instability: the last state that passed the guard
+    .lock                  held by the live process (fcntl)
+
+Every file is written whole (temporary file and rename, or an append of whole rows); a resume
+first drops every row written after its checkpoint, so that it writes the files of an
+uninterrupted run.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from . import io
+from .particles import Fluid
+
+
+class RunDirectory:
+    """The files of one run (``path``); ``params_hash`` is stamped on every checkpoint."""
+
+    def __init__(self, path: Path, params_hash: str):
+        self.path = Path(path)
+        self.params_hash = params_hash
+        self._lock = None
+
+    # -- creating and locking -----------------------------------------------------------------
+    def create(self, scene, declared: dict, resolved: dict, force: bool = False) -> None:
+        """Create the directory; refuse one that holds anything unless ``force`` and it is
+        recognisably a sphref run directory (``io.is_run_directory``), which is then moved
+        aside and removed only once the new run directory has been written."""
+        d = self.path
+        old = None
+        if d.is_symlink():
+            raise FileExistsError(f"--out {d} is a symbolic link (to {os.readlink(d)}); give the "
+                                  f"path of a directory, not of a link")
+        for parent in d.parents:
+            if parent.exists() and not parent.is_dir():
+                raise FileExistsError(f"--out {d} lies under {parent}, which is a file")
+        if d.exists() and not d.is_dir():
+            raise FileExistsError(f"--out {d} is a file, not a directory")
+        if d.exists() and any(d.iterdir()):
+            if not force:
+                raise FileExistsError(f"run directory {d} already holds files; choose another "
+                                      f"--out or pass --force to replace a sphref run there")
+            io.check_replaceable(d)
+            old = d.with_name(f"{d.name}.replaced-{time.strftime('%Y%m%d-%H%M%S')}")
+            d.rename(old)
+        d.mkdir(parents=True, exist_ok=True)
+        self.hold_lock()
+        io.write_marker(d)
+        io.write_scene(d, scene, declared, resolved)
+        io.write_status(d, state="running")
+        if old is not None:
+            shutil.rmtree(old)
+
+    def hold_lock(self) -> None:
+        if self._lock is None:
+            self._lock = io.lock(self.path)
+
+    def release_lock(self) -> None:
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    # -- rows -----------------------------------------------------------------------------------
+    def append(self, rows: list, frames: list) -> None:
+        """Series rows and the cylinder's p(theta) frames of the same rows, appended whole."""
+        if rows:
+            path = self.path / io.SERIES_FILE
+            pd.DataFrame(rows).to_csv(path, mode="a", header=not path.exists(), index=False,
+                                      float_format="%.10g")
+        if frames:
+            path = self.path / io.CYLINDER_PRESSURE_FILE
+            pd.concat(frames).to_csv(path, mode="a", header=not path.exists(), index=False,
+                                     float_format="%.10g")
+
+    def read_series(self) -> pd.DataFrame:
+        path = self.path / io.SERIES_FILE
+        return pd.read_csv(path) if path.exists() else pd.DataFrame()
+
+    def drop_after(self, step: int) -> None:
+        """Drop the rows written after ``step`` (series, p(theta), snapshot index): a resume
+        from a checkpoint at ``step`` writes them again. Rows are selected by step, never by
+        time (the files store t to 10 digits)."""
+        series = self.read_series()
+        if not series.empty:
+            io.write_csv(series[series["step"] <= step], self.path / io.SERIES_FILE)
+        path = self.path / io.CYLINDER_PRESSURE_FILE
+        if path.exists():
+            table = pd.read_csv(path)
+            io.write_csv(table[table["step"] <= step], path)
+        io.drop_snapshot_index_after(self.path, step)
+
+    # -- states -----------------------------------------------------------------------------------
+    def checkpoint(self, fluid: Fluid, clock: dict, name: str = io.CHECKPOINT_FILE) -> None:
+        io.write_checkpoint(self.path / name, fluid, {**clock, "params_hash": self.params_hash})
+
+    def write_output(self, fluid: Fluid, p, t: float, step: int, snap: int, clock: dict,
+                     rows: list, frames: list) -> None:
+        """An output time: the rows so far, a snapshot, the checkpoint, the status."""
+        self.append(rows, frames)
+        io.write_snapshot(self.path, snap, t, step, fluid, p)
+        self.checkpoint(fluid, clock)
+        io.write_status(self.path, state="running", t=t, step=step)
+
+    def write_landing(self, landed: Fluid, p, t_end: float, step: int, snap: int,
+                      carry: Fluid, clock: dict, rows: list, frames: list) -> None:
+        """The end of a run that landed on t_end: its rows and snapshot say t_end; the
+        checkpoint keeps the last full step (``carry``, ``clock``) that an extension continues."""
+        self.append(rows, frames)
+        io.write_snapshot(self.path, snap, t_end, step, landed, p)
+        self.checkpoint(carry, clock)
+
+    def write_interrupted(self, fluid: Fluid, clock: dict, rows: list, frames: list) -> None:
+        """Ctrl-C: what was done, and a checkpoint at the state reached."""
+        self.append(rows, frames)
+        self.checkpoint(fluid, clock)
+        io.write_status(self.path, state="interrupted", t=clock["t"], step=clock["step"])
+
+    def write_failure(self, fluid: Fluid, p, clock: dict, err, rows: list,
+                      frames: list) -> None:
+        """An instability: the last good state as a snapshot ``last_good`` and a checkpoint
+        beside it; the status names the step, time and particles."""
+        t, step = clock["t"], clock["step"]
+        self.append(rows, frames)
+        io.write_snapshot(self.path, -1, t, step, fluid, p, name="last_good")
+        self.checkpoint(fluid, clock, name="last_good.npz")
+        io.write_status(self.path, state="unstable", message=str(err), step=err.step, t=err.t,
+                        particles=err.particles[:100].tolist(), last_good_t=t, last_good_step=step)
+
+    def write_status(self, **fields) -> None:
+        io.write_status(self.path, **fields)
+
+    def note_system_error(self, err: OSError, t: float, step: int) -> None:
+        """Disk full, permissions: say so in the status, if the system lets us."""
+        with contextlib.suppress(OSError):
+            io.write_status(self.path, state="failed", t=t, step=step,
+                            message=f"{type(err).__name__}: {err}")
