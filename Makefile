@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 STAMP_NOW := $(shell date +%Y%m%d-%H%M%S)
 RUN_ARGS ?=
+WORKERS ?= $(shell nproc 2>/dev/null || echo 1)   # make verify: one worker process per core
 run: $(STAMP)            ## the main job: the cylinder flume, half pulse (Fig. 5a), D/dx = 8, 1.8 s
 	$(VENV)/bin/sphref run cylinder_flume $(RUN_ARGS) --out runs/cylinder_flume-$(STAMP_NOW)
 
@@ -30,10 +31,10 @@ test: $(STAMP)           ## the test suite (what CI runs)
 	$(PY) -m pytest -q
 
 verify: $(STAMP)         ## every verification case over its full ladder, writing reports/
-	$(PY) -m verification --tier full
+	$(PY) -m verification --tier full --workers $(WORKERS)
 
 verify-quick: $(STAMP)   ## the coarse tier
-	$(PY) -m verification --tier quick --out reports/verification-quick
+	$(PY) -m verification --tier quick --out reports/verification-quick --workers $(WORKERS)
 
 validate: $(STAMP)       ## the flume's validation studies, writing reports/validation/
 	$(PY) -m validation

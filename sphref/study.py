@@ -44,7 +44,6 @@ import hashlib
 import itertools
 import json
 import math
-import os
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -346,8 +345,9 @@ def execute(study: Study, workers: int | None = None, scheduler: str | None = No
 
     ``scheduler``: the address of a running Dask scheduler (``tcp://HOST:PORT``). Otherwise
     ``workers`` local worker processes (default one per core); ``workers = 1`` runs in this
-    process, without Dask. Each finished run is stored at once.
+    process, without Dask (``sphref.executor``). Each finished run is stored at once.
     """
+    from .executor import run_tasks
     from .provenance import commit_id
     table, todo = pending(study)
     if not todo:
@@ -356,60 +356,22 @@ def execute(study: Study, workers: int | None = None, scheduler: str | None = No
     rows = [] if table.empty else table.to_dict("records")
     bar = _bar(len(todo), study.name) if progress else None
 
-    def store(run, result):
-        rows.append(_row(study, run, result, commit))
+    def store(i, result):
+        if isinstance(result, Exception):     # the task itself failed on every try
+            result = {"outcome": "error", "t_unstable": math.nan,
+                      "reason": f"the task failed: {type(result).__name__}: {result}",
+                      **{m: math.nan for m in study.measures}, "wall_s": math.nan,
+                      "cpu_s": math.nan}
+        rows.append(_row(study, todo[i], result, commit))
         write_table(study, pd.DataFrame(rows))
-        if bar is not None:
-            bar.update(1)
 
-    workers = workers if workers is not None else (os.cpu_count() or 1)
     try:
-        if scheduler is None and workers <= 1:
-            for run in todo:
-                if bar is not None:
-                    bar.set_postfix_str("running 1", refresh=True)
-                store(run, run_one(study.scene, run.settings, study.measures))
-        else:
-            _execute_dask(study, todo, store, bar, workers, scheduler)
+        run_tasks(run_one, [(study.scene, r.settings, study.measures) for r in todo], store,
+                  workers, scheduler, bar, name=f"study-{study.name}")
     finally:
         if bar is not None:
             bar.close()
     return read_table(study)
-
-
-def _execute_dask(study, todo, store, bar, workers, scheduler) -> None:
-    from dask.distributed import Client, LocalCluster, as_completed
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    try:
-        futures = {client.submit(run_one, study.scene, run.settings, study.measures,
-                                 key=f"{study.name}-{run.hash}", retries=2, pure=False): run
-                   for run in todo}
-        failed = 0
-        for fut in as_completed(futures):
-            run = futures[fut]
-            try:
-                result = fut.result()
-            except Exception as err:      # noqa: BLE001  (a worker that died on every retry)
-                failed += 1
-                result = {"outcome": "error", "t_unstable": math.nan,
-                          "reason": f"the task failed on every try: {type(err).__name__}: {err}",
-                          **{m: math.nan for m in study.measures}, "wall_s": math.nan,
-                          "cpu_s": math.nan}
-            store(run, result)
-            if bar is not None:
-                running = sum(1 for f in futures if f.status == "pending")
-                bar.set_postfix_str(f"running {min(running, workers if cluster else running)}, "
-                                    f"failed {failed}", refresh=True)
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _bar(total: int, name: str):

@@ -76,3 +76,17 @@ def test_baseline_round_trip(tmp_path):
     regression.write_baseline("toy", t, ["err"], {"commit": "x"}, where=tmp_path)
     back = regression.load_baseline("toy", where=tmp_path)
     assert regression.compare(t, back, ["err"]).ok
+
+
+def test_a_case_gives_the_same_table_serially_and_on_two_workers():
+    """Issue 16, item 3: the ladder's runs through the executor (a two-worker local Dask
+    cluster) give the serial run's table, row for row, and the same verdicts."""
+    from verification.cases import CASES
+    from verification.harness import run_case
+    case = CASES["gradient_reproduction"]
+    serial = run_case(case, "quick", progress=False, workers=1)
+    two = run_case(case, "quick", progress=False, workers=2)
+    assert len(serial.table) > 10
+    pd.testing.assert_frame_equal(serial.table.drop(columns="wall_s"),
+                                  two.table.drop(columns="wall_s"))
+    assert serial.verdicts == two.verdicts

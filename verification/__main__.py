@@ -35,6 +35,9 @@ def main(argv=None) -> int:
                     help="rewrite reports/baseline/ from this run")
     ap.add_argument("--no-reports", action="store_true", help="write no reports/ files")
     ap.add_argument("--out", default=None, help="report folder (default reports/verification)")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="local worker processes for a case's runs (1: in this process)")
+    ap.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
     args = ap.parse_args(argv)
 
     names = args.case or list(CASES)
@@ -42,7 +45,7 @@ def main(argv=None) -> int:
     regress_md = []
     for name in names:
         case = CASES[name]
-        res = run_case(case, args.tier)
+        res = run_case(case, args.tier, workers=args.workers, scheduler=args.scheduler)
         # the table as it reads back from CSV, so that keys compare like the baseline's
         table = pd.read_csv(io.StringIO(res.table.to_csv(index=False)))
         if not args.no_reports:

@@ -22,6 +22,7 @@ behaves as explained, and FAIL the moment it does not.
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import time
@@ -95,6 +96,20 @@ class Result:
     verdicts: dict[str, str]
     checks: pd.DataFrame
     findings: list[str]
+    # what ``measure`` returned for the figures under the key ``_record``, per run:
+    # (method, variant, resolution, record); empty when re-judged from a stored table
+    records: list = field(default_factory=list)
+
+    def records_where(self, method: str | None = None, resolution=None, **variant) -> list:
+        """The records of the runs of ``method`` at ``resolution`` whose variant has these
+        values, as (method, variant, resolution, record)."""
+        return [r for r in self.records
+                if (method is None or r[0] == method)
+                and (resolution is None or r[2] == resolution)
+                and all(r[1].get(k) == v for k, v in variant.items())]
+
+
+RECORD = "_record"   # the key of ``measure``'s result that carries data for the figures
 
 
 def _select(df: pd.DataFrame, method: str, where: dict) -> pd.DataFrame:
@@ -184,38 +199,66 @@ def judge(df: pd.DataFrame, case: Case) -> tuple[dict[str, str], pd.DataFrame]:
     return verdicts, checks
 
 
-def run_case(case: Case, tier: str = "full", progress: bool = True) -> Result:
-    """Run every method x variant x resolution of ``case`` on the ladder of ``tier``."""
+def timed(measure: Callable, method: str, variant: dict, resolution) -> tuple:
+    """One rung of a case: its metrics and wall time."""
+    t0 = time.perf_counter()
+    metrics = measure(method, variant, resolution)
+    return metrics, time.perf_counter() - t0
+
+
+def measure_job(case_name: str, method: str, variant: dict, resolution) -> tuple:
+    """One rung of a registered case on a worker (a task for ``sphref.executor``)."""
+    from .cases import CASES
+    return timed(CASES[case_name].measure, method, variant, resolution)
+
+
+def run_case(case: Case, tier: str = "full", progress: bool = True, workers: int = 1,
+             scheduler: str | None = None) -> Result:
+    """Run every method x variant x resolution of ``case`` on the ladder of ``tier``, in this
+    process (``workers = 1``) or on Dask workers (``sphref.executor``: same table)."""
+    from sphref.executor import run_tasks
     if tier not in case.ladder:
         raise ValueError(f"tier={tier!r} is unknown for case {case.name}; allowed {sorted(case.ladder)}")
     ladder = case.ladder[tier]
     jobs = list(itertools.product(case.methods, case.variants_for(tier), ladder))
-    records = []
+    done: dict = {}
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=len(jobs), desc=f"{case.name} [{tier}]", unit="run", leave=False,
                    disable=None)  # shown on a terminal, not in CI logs
-    for method, variant, res in jobs:
-        t0 = time.perf_counter()
-        metrics = case.measure(method, variant, res)
-        wall = time.perf_counter() - t0
+
+    def keep(i, result):
+        if isinstance(result, Exception):
+            raise result
+        done[i] = result
+    try:
+        if workers == 1 and scheduler is None:      # in this process: any case, registered or not
+            run_tasks(functools.partial(timed, case.measure), jobs, keep, 1, None, bar)
+        else:                                       # workers find the case by its name
+            run_tasks(measure_job, [(case.name, *job) for job in jobs], keep, workers,
+                      scheduler, bar, name=f"verify-{case.name}")
+    finally:
         if bar is not None:
-            bar.update()
+            bar.close()
+    records, plots = [], []
+    for i, (method, variant, res) in enumerate(jobs):     # the table in the ladder's order
+        metrics, wall = done[i]
         if metrics is None:  # this variant does not run at this rung
             continue
+        metrics = dict(metrics)
+        if RECORD in metrics:
+            plots.append((method, variant, res, metrics.pop(RECORD)))
         rec = {"method": method}
         rec.update({f"v_{k}": v for k, v in variant.items()})
         rec.update(resolution=res, spacing=case.spacing(res), wall_s=wall)
         rec.update(metrics)
         records.append(rec)
-    if bar is not None:
-        bar.close()
     df = pd.DataFrame.from_records(records)
     df = observed_orders(df, _prefixed(case))
     verdicts, checks = judge(df, _prefixed(case))
     findings = case.findings(df) if case.findings else []
-    return Result(case, tier, df, verdicts, checks, findings)
+    return Result(case, tier, df, verdicts, checks, findings, plots)
 
 
 def _prefixed(case: Case) -> Case:

@@ -10,7 +10,7 @@ from scipy.optimize import minimize_scalar
 from sphref.run import Runner
 from sphref.scenes import build_scene
 
-from ..harness import Case, Expect
+from ..harness import RECORD, Case, Expect
 
 L = 1.0e-3      # plate distance [m]
 NU = 1.0e-6     # kinematic viscosity [m^2/s]
@@ -20,7 +20,6 @@ TIMES = (0.0225, 0.045, 0.1125, 0.225)
 T_STEADY = 1.0  # [s]: the slowest transient has decayed to exp(-pi^2) = 5e-5
 N_TERMS = 200
 FORMS = ("szmidt2014", "szmidt2014_rescaled", "morris1997", "monaghan1992")
-PROFILES: dict = {}
 
 
 def poiseuille_exact(y, t, nu=NU):
@@ -69,7 +68,7 @@ def make_measure(scene_name, exact, u_ref):
                                          "series_dt": 0.05})
         runner = Runner(scene)
         carry, clock = None, None
-        out, samples = {}, []
+        out, samples, profiles = {}, [], {}
         for label, t_k in [(f"t{t:g}", t) for t in TIMES] + [("steady", T_STEADY)]:
             res = runner.run(t_k, carry, clock, progress=False)
             fluid, carry, clock = res.fluid, res.carry, res.clock   # at t_k; continue from carry
@@ -78,7 +77,7 @@ def make_measure(scene_name, exact, u_ref):
             out[f"Linf_{label}"] = float(np.max(np.abs(e)))
             if label != "steady":
                 samples.append((res.t, fluid.y.copy(), fluid.u.copy()))
-            PROFILES[(scene_name, method, n, label)] = (res.t, fluid.y.copy(), fluid.u.copy())
+            profiles[label] = (res.t, fluid.y.copy(), fluid.u.copy())
         out["L2_max_over_times"] = max(out[f"L2_t{t:g}"] for t in TIMES)
         out["nu_eff_transient"] = _fit_nu(exact, samples) / NU
         if scene_name == "poiseuille":
@@ -87,6 +86,7 @@ def make_measure(scene_name, exact, u_ref):
             c = float(np.sum(fluid.u * q) / np.sum(q * q))
             out["nu_eff_steady"] = F / (2.0 * c) / NU
         out["vmax_vertical"] = float(np.abs(fluid.v).max() / u_ref)
+        out[RECORD] = profiles          # the profiles at each time, for the figure
         return out
     return measure
 
@@ -169,11 +169,12 @@ def _profile_plot(scene_name, exact, u_ref):
         fig, axes = plt.subplots(1, len(FORMS), figsize=(4.2 * len(FORMS), 4.2), sharey=True)
         yy = np.linspace(0.0, L, 201)
         for ax, form in zip(axes, FORMS):
+            found = res.records_where(form, n)
+            profiles = found[0][3] if found else {}
             for label in [f"t{t:g}" for t in TIMES] + ["steady"]:
-                key = (scene_name, form, n, label)
-                if key not in PROFILES:
+                if label not in profiles:
                     continue
-                t, y, u = PROFILES[key]
+                t, y, u = profiles[label]
                 ax.plot(u / u_ref, y / L, ".", ms=2)
                 ax.plot(exact(yy, t) / u_ref, yy / L, "k-", lw=0.7)
             ax.set_title(f"{form}, {n} across", fontsize=9)

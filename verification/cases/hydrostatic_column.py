@@ -10,7 +10,7 @@ from sphref.run import Runner
 from sphref.scenes import build_scene
 from sphref.eos import tait_column_density
 
-from ..harness import Case, Expect
+from ..harness import RECORD, Case, Expect
 
 DEPTH = 1.0   # H [m]
 WIDTH = 0.5   # tank width [m]
@@ -19,7 +19,6 @@ RHO0 = 1000.0
 T_END = 2.0   # [s]
 T_LONG = 20.0
 LONG_AT = 20  # H/dx of the long stability run
-PROFILES: dict = {}  # (method, variant key, H/dx) -> (y, p, p_exact) for the profile plot
 
 
 def exact_incompressible(y):
@@ -51,10 +50,9 @@ def measure(method: str, variant: dict, n: int):
     p = tait_pressure(f.rho, RHO0, P0, 7.0)
     scale = RHO0 * G * DEPTH
     p_inc, p_wc = exact_incompressible(f.y), exact_tait(f.y, P0)
-    if not variant["jitter"]:
-        PROFILES[(method, variant["sound_speed"], variant["duration"], n)] = (f.y.copy(), p, p_wc)
     series = res.series
     return {
+        RECORD: (f.y.copy(), p, p_wc),        # the pressure profile, for the figure
         "p_err_incompressible": float(np.sqrt(np.mean((p - p_inc) ** 2)) / scale),
         "p_err_tait": float(np.sqrt(np.mean((p - p_wc) ** 2)) / scale),
         "max_speed_over_sqrt_gH": float(np.hypot(f.u, f.v).max() / math.sqrt(G * DEPTH)),
@@ -158,9 +156,9 @@ def plot_profiles(res, outdir):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
     for ax, m in zip(axes, METHODS):
-        for (meth, c, d, n), (y, p, p_wc) in sorted(PROFILES.items()):
-            if meth != m or c != "rule" or d != "2s":
-                continue
+        for _, _, n, (y, p, p_wc) in sorted(res.records_where(m, sound_speed="rule",
+                                                               duration="2s", jitter=0.0),
+                                             key=lambda r: r[2]):
             order = np.argsort(y)
             ax.plot((p - p_wc)[order] / (RHO0 * G * DEPTH) * 100, y[order], ".", ms=2,
                     label=f"H/dx = {n}")

@@ -21,7 +21,7 @@ from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
 from sphref.scenes.common import scene_kernel
 
-from ..harness import Case, Expect
+from ..harness import RECORD, Case, Expect
 
 D = 0.1          # cylinder diameter [m] (both tests; the answers are in units of U, rho a f)
 A = 0.5 * D
@@ -51,7 +51,6 @@ _U_MAX = StreamRamp(1.0, A).U(StreamRamp(1.0, A).time_at(0.5 * A))
 METHODS["marrone2011_c0_20U"] = {**METHODS["marrone2011"], "c0": 20.0 * _U_MAX}
 JUDGED = ("eq31", "eq31_extended", "marrone2011", "marrone2011_no_xsph")
 FINE = 40   # the dynamic test runs at D/dx = 40 for the judged methods only (about 10 min each)
-RECORDS: dict = {}   # (method, n) -> what the plots need
 
 
 def potential_flow_velocity(x, y, a=A, U=U):
@@ -279,9 +278,9 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["blockage_D_over_H"] = D / H
     out["mach"] = stream.U(scene.t_end) / scene.c0
     out["n_particles"] = scene.fluid.n
-    RECORDS[(method, n)] = {"frames": frames, "series": ser, "block": block,
-                            "f_c": compressible_forcing(stream, scene.c0, A, ser["t"])
-                            if not ser.empty else None}
+    out[RECORD] = {"frames": frames, "series": ser, "block": block,
+                   "f_c": compressible_forcing(stream, scene.c0, A, ser["t"])
+                   if not ser.empty else None}          # for the figures (harness.Result)
     return out
 
 
@@ -361,7 +360,8 @@ def _plots(res, outdir):
     if dyn.empty:
         return paths
     n = int(dyn["resolution"].max())
-    methods = [m for m in METHODS if (m, n) in RECORDS]
+    records = {r[0]: r[3] for r in res.records_where(resolution=n, test="dynamic")}
+    methods = [m for m in METHODS if m in records]
     if not methods:        # re-judged from a stored table: the run's own figures stay
         return [p for p in (outdir / "potential_flow_cylinder_pressure.png",
                             outdir / "potential_flow_cylinder_force.png") if p.exists()]
@@ -369,7 +369,7 @@ def _plots(res, outdir):
                              squeeze=False)
     th = np.linspace(0.0, 2.0 * math.pi, 361)
     for ax, m in zip(axes[0], methods):
-        rec = RECORDS[(m, n)]
+        rec = records[m]
         for t, q, p, p_ref, scale in rec["frames"]:
             ns = p.size
             cyl_th = 360.0 * np.arange(ns) / ns
@@ -389,11 +389,11 @@ def _plots(res, outdir):
     paths.append(path)
     fig, ax = plt.subplots(figsize=(7.0, 4.2))
     for m in methods:
-        ser = RECORDS[(m, n)]["series"]
+        ser = records[m]["series"]
         if ser.empty:
             continue
         ax.plot(ser["s_stream"] / A, ser["cylinder_fx"] / (RHO0 * math.pi * A * A), lw=0.9, label=m)
-    rec = next(RECORDS[(m, n)] for m in methods if not RECORDS[(m, n)]["series"].empty)
+    rec = next(records[m] for m in methods if not records[m]["series"].empty)
     ser = rec["series"]
     ax.plot(ser["s_stream"] / A, rec["block"] * ser["f_body"], "k:", lw=1.0,
             label="incompressible: rho pi a^2 f (1 - c)/(1 + c)")
