@@ -8,7 +8,6 @@ import math
 import numpy as np
 
 from sphref import cylinder as cyl_mod
-from sphref.boundaries import make_cylinder
 from sphref.eos import reference_pressure, tait_density
 from sphref.integrator import Solver
 from sphref.kernels import kernel_w
