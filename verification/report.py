@@ -85,7 +85,10 @@ def write_case(res: Result, outdir: Path | None = None) -> Path:
     prov = provenance()
     df.to_csv(outdir / f"{case.name}.csv", index=False)
     plot_case(res, outdir / f"{case.name}.png")
-    extra = case.extra_plot(res, outdir) if case.extra_plot else []
+    if case.extra_plot and (res.records or not res.table.size):
+        extra = case.extra_plot(res, outdir)
+    else:   # re-judged from a stored table: no records, the run's own figures stay
+        extra = sorted(p.name for p in outdir.glob(f"{case.name}_*.png"))
     lines = [f"# {case.title}", "",
              f"*case* `{case.name}` · *tier* {res.tier} · *commit* {prov['commit']} · {prov['date']}"
              f" · numpy {prov['numpy']}, numba {prov['numba']}", "",
@@ -107,7 +110,7 @@ def write_case(res: Result, outdir: Path | None = None) -> Path:
     (outdir / f"{case.name}.md").write_text("\n".join(lines))
     summary = {"case": case.name, "title": case.title, "tier": res.tier,
                "requirement": case.requirement, "verdicts": res.verdicts,
-               "orders": _finest_orders(res), **prov}
+               "orders": _finest_orders(res), "failed": _failed_checks(res), **prov}
     (outdir / f"{case.name}.json").write_text(json.dumps(summary, indent=1))
     return outdir
 
@@ -128,6 +131,17 @@ def _finest_orders(res: Result) -> dict:
     return out
 
 
+def _failed_checks(res: Result) -> dict:
+    """method -> the checks it failed, one line each (metric, kind, what was measured)."""
+    out: dict = {}
+    c = res.checks
+    if c is None or c.empty or "ok" not in c:
+        return out
+    for _, r in c[~c["ok"].astype(bool)].iterrows():
+        out.setdefault(r["method"], []).append(f"{r['metric']} {r['kind']}: {r['detail']}")
+    return out
+
+
 def write_summary(outdir: Path | None = None) -> Path:
     """``reports/verification.md``: one row per case and method, from the cases' JSON files."""
     outdir = Path(outdir or REPORTS / "verification")
@@ -137,6 +151,7 @@ def write_summary(outdir: Path | None = None) -> Path:
         for method, verdict in s["verdicts"].items():
             order = s["orders"].get(method)
             rows.append({"case": s["case"], "method": method, "requirement": s["requirement"],
+                         "failed": s.get("failed", {}).get(method, []),
                          "observed order (headline, finest pair)": "n/a" if order is None else f"{order:.2f}",
                          "verdict": verdict, "tier": s["tier"], "commit": s["commit"],
                          "date": s["date"]})
@@ -144,13 +159,14 @@ def write_summary(outdir: Path | None = None) -> Path:
     text = ["# Verification summary", "",
             "Written by `make verify` (tier full) or `make verify-quick`; one row per case and "
             "method. Each case's report is in `verification/<case>.md`.", ""]
-    text.append(markdown_table(pd.DataFrame(rows)) if rows else "(no cases run)")
+    text.append(markdown_table(pd.DataFrame(rows).drop(columns="failed")) if rows else
+                "(no cases run)")
     failed = [r for r in rows if r["verdict"] == "FAIL"]
     text += ["", "## Open work", "",
              "A FAIL is kept for a requirement that sphref's defaults miss or for a surprise "
              "nobody has explained (the rule: `verification/harness.py`); each is open work, "
              "with its failed checks in the case's report:", ""]
-    text += [f"- `{r['case']}` / `{r['method']}`: {r['requirement']}" for r in failed] or \
-        ["- none"]
+    text += [f"- `{r['case']}` / `{r['method']}`: " + ("; ".join(r["failed"]) or "see its report")
+             for r in failed] or ["- none"]
     path.write_text("\n".join(text) + "\n")
     return path
