@@ -3,12 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lattice import square_lattice
 from ..particles import Fluid
-from ..scene import Param, Scene, lattice_mass, scene
-from ..timestep import resolve_sound_speed
+from ..scene import Param, Scene, scene
 from ..walls import Wall
-from .common import scene_kernel, terms_of
+from .common import scene_kernel, terms_of, uniform_water
 
 
 def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_speed, u_max,
@@ -21,12 +19,8 @@ def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_spe
         drive = "body_force" if name == "poiseuille" else "lid_speed"
         raise ValueError(f"setting {drive}=0 drives no flow, and sound_speed=rule takes c0 from "
                          f"the flow speed: give {drive} > 0, or c0")
-    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
-                                 u_max)
-    x, y = square_lattice((0.0, length), (0.0, width), dx,
-                          f"n_across={n_across}, periodic_cells={periodic_cells}")
-    rho = np.full(x.size, s["rho0"])
-    fluid = Fluid.new(x, y, rho, lattice_mass(rho, dx))
+    fluid, c0, P0 = uniform_water((0.0, length), (0.0, width), dx, s, u_max,
+                                  f"n_across={n_across}, periodic_cells={periodic_cells}")
     walls = [Wall.fixed("bottom", 1, 0.0, +1, "no"),
              Wall("top", 1, lambda t: width, -1, "no", tangential=lambda t: lid_speed)]
     params = dict(width=width, n_across=n_across, periodic_cells=periodic_cells, t_end=t_end,

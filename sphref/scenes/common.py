@@ -31,6 +31,16 @@ def resting_water(x_range, y_range, surface: float, dx: float, s: dict, depth: f
     return Fluid.new(x, y, rho, lattice_mass(rho, dx)), c0, P0
 
 
+def uniform_water(x_range, y_range, dx: float, s: dict, u_max: float, settings: str):
+    """A lattice of water at rho0 without gravity (a channel, a stream); ``settings`` names the
+    scene settings that fix its size (for error messages)."""
+    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
+                                 u_max)
+    x, y = square_lattice(x_range, y_range, dx, settings)
+    rho = np.full(x.size, s["rho0"])
+    return Fluid.new(x, y, rho, lattice_mass(rho, dx)), c0, P0
+
+
 def scene_kernel(s: dict, dx: float):
     return make_kernel(s["kernel"], s["h_over_dx"] * dx, None if s["kernel"] in
                        ("wendland_c2", "cubic_spline") else s["R"])

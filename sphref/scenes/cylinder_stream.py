@@ -4,13 +4,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..fill import place_cylinder
-from ..lattice import square_lattice
 from ..momentum import StreamRamp
 from ..particles import Fluid
-from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, lattice_mass, scene
-from ..timestep import resolve_sound_speed
+from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
 from ..walls import Wall
-from .common import cylinder_term, scene_kernel, terms_of
+from .common import cylinder_term, scene_kernel, terms_of, uniform_water
 
 
 @scene(
@@ -55,12 +53,8 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
     t_half = stream.time_at(0.25 * D)   # the stream has travelled half a radius
     t_end = t_end or t_half
     u_max = stream.U(max(t_end, t_half))  # the sound speed does not depend on a short t_end
-    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
-                                 u_max)
-    x, y = square_lattice((0.0, H), (0.0, H), dx,
-                          f"d_over_dx={d_over_dx:g}, domain_over_d={domain_over_d:g}")
-    rho = np.full(x.size, s["rho0"])
-    fluid = Fluid.new(x, y, rho, lattice_mass(rho, dx))
+    fluid, c0, P0 = uniform_water((0.0, H), (0.0, H), dx, s, u_max,
+                                  f"d_over_dx={d_over_dx:g}, domain_over_d={domain_over_d:g}")
     walls = [Wall.fixed("bottom", 1, 0.0, +1, "free"), Wall.fixed("top", 1, H, -1, "free")]
     kernel = scene_kernel(s, dx)
     cs = {**s, "cylinder": cylinder, "cylinder_x": 0.5 * H, "cylinder_y": 0.5 * H,
