@@ -80,6 +80,10 @@ def resolved_values(scene, solver: Solver) -> dict:
                 "cylinder_radius_m": scene.cylinder.a} if scene.cylinder is not None else {})}
 
 
+SNAPSHOT_BYTES_PER_PARTICLE = 80   # measured: the .npz 64 B and the .vtu 13 B per particle
+SNAPSHOT_WARN_BYTES = 2e9          # warn when the snapshots would write more
+
+
 class Runner:
     """Advances a scene, guards it, and writes its run directory (when it has one)."""
 
@@ -368,9 +372,17 @@ class Runner:
 
     # -- run directory -----------------------------------------------------------------------
     def start(self, force: bool = False) -> None:
-        """Create the run directory (``RunDirectory.create``: what --force may replace)."""
+        """Create the run directory (``RunDirectory.create``: what --force may replace); warn
+        when the snapshot schedule would fill more than a few GB of it."""
         self.dir.create(self.scene, declared_params(self.scene),
                         resolved_values(self.scene, self.solver), force)
+        count = int(self.scene.t_end / self.output_dt) + 2        # the outputs and the end
+        size = count * self.scene.fluid.n * SNAPSHOT_BYTES_PER_PARTICLE
+        if size > SNAPSHOT_WARN_BYTES:
+            warnings.warn(f"{self.scene.name}: the snapshots (output_dt={self.output_dt:g} s to "
+                          f"t_end={self.scene.t_end:g} s: {count} of {self.scene.fluid.n} "
+                          f"particles) will write about {size / 1e9:.1f} GB to {self.run_dir}; "
+                          f"a larger output_dt writes less", RuntimeWarning, stacklevel=2)
 
     def _catch_ctrl_c(self):
         """Ctrl-C sets a flag that the loop reads between steps (a signal inside a numba call

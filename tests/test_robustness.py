@@ -331,3 +331,20 @@ def test_a_directory_the_system_refuses_is_one_line_naming_it(tmp_path, capsys, 
         assert not out.exists()
     assert code == 4, err
     assert err.count("\n") == 1 and "Permission denied" in err and str(out) in err
+
+
+def test_a_snapshot_schedule_of_gigabytes_is_warned_of_before_the_run(tmp_path, capsys):
+    """Issue 15, item 8: 10 001 snapshots of 3 200 particles would write about 2.6 GB."""
+    from sphref.run import Runner
+    from sphref.scenes import build_scene
+    sc = build_scene("dam_break", {"dx": 0.0146 / 4, "output_dt": 1e-6, "t_end": 0.01})
+    r = Runner(sc, tmp_path / "run")
+    with pytest.warns(RuntimeWarning, match=r"will write about 2\.\d GB.*output_dt"):
+        r.start()
+    r.release_lock()
+    quiet = Runner(build_scene("dam_break", {"dx": 0.0146}), tmp_path / "small")
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")         # the default schedule warns of nothing
+        quiet.start()
+    quiet.release_lock()
