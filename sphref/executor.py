@@ -44,7 +44,7 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], on_result: Callable[[int, ob
     cluster = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40,
+                               dashboard_address=":0", silence_logs=40,
                                env={"NUMBA_NUM_THREADS": "1"})
         client = Client(cluster)
     else:

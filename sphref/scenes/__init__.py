@@ -12,6 +12,7 @@ from .cylinder_flume import cylinder_flume
 from .cylinder_stream import cylinder_stream
 from .dam_break import dam_break
 from .hydrostatic_column import hydrostatic_column
+from .taylor_green import taylor_green
 
 SCENES: dict[str, SceneSpec] = {f.spec.name: f.spec for f in (
     hydrostatic_column,
@@ -20,6 +21,7 @@ SCENES: dict[str, SceneSpec] = {f.spec.name: f.spec for f in (
     couette,
     cylinder_stream,
     cylinder_flume,
+    taylor_green,
 )}
 
 
