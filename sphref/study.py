@@ -452,17 +452,18 @@ def _plot(study: Study, table: pd.DataFrame) -> None:
     x, y, hue = study.report["x"], study.report["y"], study.report.get("hue")
     fig, ax = plt.subplots(figsize=(6, 4))
     groups = table.groupby(hue) if hue else [(None, table)]
-    for key, g in groups:
+    for key, g in groups:      # every run a marker; the line through the mean at each x
         g = g.sort_values(x)
-        line, = ax.plot(g[x], g[y], "o-", label=f"{hue} = {key}" if hue else None)
+        mean = g.groupby(x)[y].mean()
+        line, = ax.plot(mean.index, mean.to_numpy(), "-", label=f"{hue} = {key}" if hue else None)
+        ax.plot(g[x], g[y], "o", color=line.get_color(), ms=4)
         bad = g[g["outcome"] != "finished"]
         if not bad.empty:
             ax.plot(bad[x], bad[y], "x", color="red", ms=10, mew=2)
     if study.report.get("log_y"):
         ax.set_yscale("log")
-    for c in study.checks:
-        if c.measure == y and c.at_most is not None:
-            ax.axhline(c.at_most, color="k", ls="--", lw=0.8, label=f"check: at most {c.at_most:g}")
+    for bound in sorted({c.at_most for c in study.checks if c.measure == y and c.at_most is not None}):
+        ax.axhline(bound, color="k", ls="--", lw=0.8, label=f"check: at most {bound:g}")
     ax.set_xlabel(x)
     ax.set_ylabel(y)
     ax.set_title(f"{study.name} (red x: unstable or error)", fontsize=9)
