@@ -240,10 +240,11 @@ class Runner:
                 due = t >= next_out - 1e-12
                 if due or at_end:
                     next_out += self.output_dt if due else 0.0
+                    frames = self._take_frames()    # handed over (or dropped) at every output
                     if self.dir is not None:
                         self.dir.write_output(fluid, self.pressure(fluid), t, step, snap,
                                               self.clock(t, step, next_out, next_ser, snap + 1),
-                                              rows, self._take_frames())
+                                              rows, frames)
                     rows = []
                     snap += 1
                 if at_end:
