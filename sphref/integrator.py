@@ -46,19 +46,19 @@ SKIN = 0.1  # neighbour-list skin in units of h
 
 
 @njit(cache=True, parallel=True)
-def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src, renormalise):
-    """The first gather pass of a stage: G_a of eq. (52) and, with ``renormalise``, the
+def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
+    """The first gather pass of a stage: G_a of eq. (52) and, with ``n_src``, the
     renormalised density gradient <grad rho>^L_a that the delta-SPH form of Antuono et al.
     (2010) needs in the second pass (sphref.diffusion).
 
     Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``), b != a.
-    ``V`` = m / rho of every source.  ``eps = 0`` leaves G = v (no XSPH sum).  Returns Gu, Gv,
-    gx, gy (gx, gy empty without ``renormalise``).
+    ``V`` = m / rho of every source.  A term that is off is passed as ``None`` (see
+    :func:`rates_pass`): ``eps = None`` leaves G = v (no XSPH sum), ``n_src = None`` computes no
+    gradient.  Returns Gu, Gv, gx, gy (gx, gy empty without the gradient).
     """
-    xsph = eps > 0.0
     Gu = np.empty(nf)
     Gv = np.empty(nf)
-    ng = nf if renormalise else 0
+    ng = nf if n_src is not None else 0
     gx = np.zeros(ng)
     gy = np.zeros(ng)
     for a in prange(nf):
@@ -72,49 +72,55 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src, r
             if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
                 continue
             w, f = kernel_wf(k, r2)
-            if xsph:
+            if eps is not None:
                 du, dv = xsph_term(m[a], rho_a, rho[b], ua, va, u[b], v[b], w)   # Eq. (52)
                 su += du
                 sv += dv
-            if renormalise and b < n_src and b != a:
-                t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], rho[b] - rho_a, dx, dy,
-                                                                   f * dx, f * dy)
-                L11 += t11
-                L12 += t12
-                L21 += t21
-                L22 += t22
-                sx += tx
-                sy += ty
-        Gu[a] = ua + 2.0 * eps * su if xsph else ua
-        Gv[a] = va + 2.0 * eps * sv if xsph else va
-        if renormalise:
+            if n_src is not None:
+                if b < n_src and b != a:
+                    t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], rho[b] - rho_a,
+                                                                       dx, dy, f * dx, f * dy)
+                    L11 += t11
+                    L12 += t12
+                    L21 += t21
+                    L22 += t22
+                    sx += tx
+                    sy += ty
+        if eps is not None:
+            Gu[a] = ua + 2.0 * eps * su
+            Gv[a] = va + 2.0 * eps * sv
+        else:
+            Gu[a] = ua
+            Gv[a] = va
+        if n_src is not None:
             gx[a], gy[a] = renormalised_gradient(L11, L12, L21, L22, sx, sy)
     return Gu, Gv, gx, gy
 
 
 @njit(cache=True, parallel=True)
-def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, u_visc, v_visc, start, index, k,
-               box, bx, by, viscous, diffusion, gx, gy, n_src, shifting):
+def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, bx, by,
+               viscous, diffusion, shifting):
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
-    corrected velocities of eq. (50).  The optional terms are absent when off:
+    corrected velocities of eq. (50).  The optional terms are passed as ``None`` when off: numba
+    then compiles the pass without them (a test ``term is None`` on an argument is resolved when
+    the pass is compiled, so an absent term costs nothing at the pairs, not even a branch):
 
-    * ``viscous = (form, mu, c0, alpha, beta)``: the viscous term of eq. (46) or an alternative
-      (``form`` of :data:`sphref.viscosity.FORMS`, ``NONE``: no viscous term), acting on the
-      velocities ``u_visc, v_visc``;
-    * ``diffusion = delta h c0`` (0: none): the delta-SPH term D_a added to M_a (sphref.diffusion),
-      over fluid and ghosts (b < ``n_src``), with the gradients ``gx, gy`` of the first pass
-      (zeros: Molteni & Colagrossi 2009);
-    * ``shifting``: also C_a, grad C_a and the difference gradients of u, v, rho of particle
-      shifting (sphref.shifting), returned as a (9, nf) array (empty otherwise).
+    * ``viscous = (form, mu, c0, alpha, beta, u_visc, v_visc)``: the viscous term of eq. (46) or
+      an alternative (``form`` of :data:`sphref.viscosity.FORMS`), acting on the velocities
+      ``u_visc, v_visc`` of every source;
+    * ``diffusion = (delta h c0, n_src, gx, gy)``: the delta-SPH term D_a added to M_a
+      (sphref.diffusion), over fluid and ghosts (b < ``n_src``), with the gradients ``gx, gy``
+      of the first pass (zeros: Molteni & Colagrossi 2009);
+    * ``shifting`` (any value but None): also C_a, grad C_a and the difference gradients of
+      u, v, rho of particle shifting (sphref.shifting), returned as a (9, nf) array (empty
+      otherwise).
     """
-    form, mu, c0, alpha, beta = viscous
-    diffuse = diffusion != 0.0
     M = np.empty(nf)
     Fx = np.empty(nf)
     Fy = np.empty(nf)
-    grads = np.zeros((9, nf if shifting else 0))
+    grads = np.zeros((9, nf if shifting is not None else 0))
     for a in prange(nf):
         xa, ya, rho_a, ua, va = x[a], y[a], rho[a], u[a], v[a]
         sm = fx = fy = sd = 0.0
@@ -129,7 +135,8 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, u_visc, v_visc, start,
             wx, wy = f * dx, f * dy                                 # grad_a W_ab, eq. (23)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
             px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)           # Eq. (51)
-            if form != NONE:
+            if viscous is not None:
+                form, mu, c0, alpha, beta, u_visc, v_visc = viscous
                 tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, dx, dy,
                                       u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
                                       k.h, c0, alpha, beta)
@@ -138,10 +145,12 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, u_visc, v_visc, start,
             else:
                 fx += px
                 fy += py
-            if diffuse and b < n_src and b != a and r2 != 0.0:
-                sd += diffusion_term(m[b], rho_a, rho[b], dx, dy, r2, gx[a], gy[a], gx[b], gy[b],
-                                     wx, wy)
-            if shifting:
+            if diffusion is not None:
+                _, n_src, gx, gy = diffusion
+                if b < n_src and b != a and r2 != 0.0:
+                    sd += diffusion_term(m[b], rho_a, rho[b], dx, dy, r2, gx[a], gy[a], gx[b],
+                                         gy[b], wx, wy)
+            if shifting is not None:
                 t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
                 c += t[0]
                 cx += t[1]
@@ -152,10 +161,13 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, u_visc, v_visc, start,
                 vy += t[6]
                 rx += t[7]
                 ry += t[8]
-        M[a] = sm + diffusion * sd if diffuse else sm
+        if diffusion is not None:
+            M[a] = sm + diffusion[0] * sd
+        else:
+            M[a] = sm
         Fx[a] = fx + bx
         Fy[a] = fy + by
-        if shifting:
+        if shifting is not None:
             grads[0, a], grads[1, a], grads[2, a] = c, cx, cy
             grads[3, a], grads[4, a], grads[5, a], grads[6, a] = ux, uy, vx, vy
             grads[7, a], grads[8, a] = rx, ry
@@ -361,10 +373,12 @@ class Solver:
         m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
         renormalise = self.diffusion == "antuono2010"
         V = m / rho
+        box = self.box.for_pairs()
         if self.xsph_eps > 0.0 or renormalise:
             Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
-                                           nb.index, self.k, self.box, self.xsph_eps, ns,
-                                           renormalise)
+                                           nb.index, self.k, box,
+                                           self.xsph_eps if self.xsph_eps > 0.0 else None,
+                                           ns if renormalise else None)
         if self.xsph_eps > 0.0:
             Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
             if cs is not None and self.cyl.has_virtual:
@@ -372,16 +386,16 @@ class Solver:
                 Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
         else:
             Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
-        if renormalise:
-            gx, gy = self.with_ghosts(g, gx, gy)
-        else:
-            gx = gy = np.zeros(ns if self.diffusion != "none" else 0)
         bx, by = self.body_at(t)
-        viscous = (self.viscosity, self.mu, self.c0, self.alpha, self.beta)
-        diffusion = self.diffusion_coef if self.diffusion != "none" else 0.0
+        viscous = None if self.viscosity == NONE else \
+            (self.viscosity, self.mu, self.c0, self.alpha, self.beta, u_visc, v_visc)
+        diffusion = None
+        if self.diffusion != "none":
+            gx, gy = self.with_ghosts(g, gx, gy) if renormalise else (np.zeros(ns),) * 2
+            diffusion = (self.diffusion_coef, ns, gx, gy)
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
-                                      Gv_all, u, v, u_visc, v_visc, nb.start, nb.index, self.k,
-                                      self.box, bx, by, viscous, diffusion, gx, gy, ns, shifting)
+                                      Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
+                                      viscous, diffusion, True if shifting else None)
         extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
         if extra is not None:
             Fx += extra[0]

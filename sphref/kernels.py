@@ -221,11 +221,10 @@ def kernel_f(k, r2):
 
 @njit(cache=True)
 def kernel_wf(k, r2):
-    """W and F of the kernel ``k`` at r2 together: one exponential for the Gaussians (the same
-    bits as ``kernel_w`` and ``kernel_f`` called apart)."""
+    """W and F of the kernel ``k`` at r2 <= k.support2 together (the pair loops test the
+    support first): one exponential for the Gaussians (the same bits as ``kernel_w`` and
+    ``kernel_f`` called apart)."""
     if k.kind == GAUSSIAN or k.kind == GAUSSIAN_NORMALISED:
-        if r2 > k.support2:
-            return 0.0, 0.0
         e = math.exp(-r2 * k.inv_h2)
         w = k.norm * e if k.kind == GAUSSIAN else k.norm * (e - k.cut)   # Eq. (12) or (13)
         return w, -2.0 * k.inv_h2 * k.norm * e                           # Eq. (23)

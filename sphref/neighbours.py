@@ -27,6 +27,16 @@ class Box(NamedTuple):
     y0: float = 0.0
     Ly: float = 0.0
 
+    @property
+    def periodic(self) -> bool:
+        return self.Lx > 0.0 or self.Ly > 0.0
+
+    def for_pairs(self):
+        """The box the pair loops take: ``None`` when no direction is periodic, so that numba
+        compiles ``separation`` to the plain difference (the branch on the periods is pruned
+        when the loop is compiled, not taken at every pair)."""
+        return self if self.periodic else None
+
 
 OPEN = Box()
 
@@ -43,9 +53,12 @@ def periodic_box(x_range=None, y_range=None) -> Box:
 
 @njit(cache=True, inline="always")
 def separation(xa, ya, xb, yb, box):
-    """x_ab = x_a - x_b, wrapped to the nearest image in periodic directions."""
+    """x_ab = x_a - x_b, wrapped to the nearest image in periodic directions (``box`` None: an
+    open domain, no wrap)."""
     dx = xa - xb
     dy = ya - yb
+    if box is None:
+        return dx, dy
     if box.Lx > 0.0:
         dx -= box.Lx * np.rint(dx / box.Lx)
     if box.Ly > 0.0:

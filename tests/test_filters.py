@@ -11,7 +11,6 @@ from sphref.lattice import square_lattice
 from sphref.neighbours import OPEN, find_neighbours, periodic_box
 from sphref.particles import Fluid
 from sphref.shifting import shift
-from sphref.viscosity import NONE
 
 DX, H_OVER_DX, R = 0.01, 1.3, 3.0
 H = H_OVER_DX * DX
@@ -33,24 +32,24 @@ def cloud(seed=0, jitter=0.1, box=OPEN):
 def density_diffusion(n, x, y, m, rho, gx, gy, start, index, n_src, k, box, coef):
     """D_a alone: the rates pass with G = 0 (no continuity) and zero pressures."""
     z = np.zeros(n)
-    M, *_ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, z, z, z, z, start, index, k, box,
-                       0.0, 0.0, (NONE, 0.0, 0.0, 0.0, 0.0), coef, gx, gy, n_src, False)
+    M, *_ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, z, z, start, index, k, box,
+                       0.0, 0.0, None, (coef, n_src, gx, gy), None)
     return M
 
 
 def renormalised_density_gradient(n, x, y, m, rho, start, index, n_src, k, box):
     """<grad rho>^L alone: the velocity pass without XSPH."""
     z = np.zeros(n)
-    _, _, gx, gy = velocity_pass(n, x, y, m, rho, m / rho, z, z, start, index, k, box, 0.0,
-                                 n_src, True)
+    _, _, gx, gy = velocity_pass(n, x, y, m, rho, m / rho, z, z, start, index, k, box, None,
+                                 n_src)
     return gx, gy
 
 
 def shifting_gradients(n, x, y, m, rho, u, v, start, index, k, box):
     """C, grad C and the difference gradients alone: the rates pass with ``shifting``."""
     z = np.zeros(n)
-    return rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, u, v, start, index, k, box,
-                      0.0, 0.0, (NONE, 0.0, 0.0, 0.0, 0.0), 0.0, z, z, n, True)[3]
+    return rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, start, index, k, box,
+                      0.0, 0.0, None, None, True)[3]
 
 
 def test_molteni_against_a_double_loop():

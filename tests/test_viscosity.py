@@ -16,9 +16,9 @@ def accel(form, x, y, m, rho, u, v, k, box, c0=1.0, alpha=0.0, beta=0.0):
     nb = find_neighbours(x, y, k.support, box)
     n = x.size
     z = np.zeros(n)
-    _, fx, fy, _ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, u, v, nb.start, nb.index,
-                              k, box, 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta), 0.0,
-                              np.zeros(0), np.zeros(0), n, False)
+    _, fx, fy, _ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, nb.start, nb.index,
+                              k, box, 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta, u, v), None,
+                              None)
     return fx, fy
 
 
@@ -104,11 +104,10 @@ def test_a_viscous_term_of_zero_viscosity_gives_the_inviscid_bits(cloud, rng):
     n = x.size
     u, v = rng.normal(size=n), rng.normal(size=n)
     p_rho2 = rng.uniform(1e-3, 2e-3, size=n)
-    args = (n, x, y, m, rho, m / rho, p_rho2, u, v, u, v, u, v, nb.start, nb.index, k, box,
+    args = (n, x, y, m, rho, m / rho, p_rho2, u, v, u, v, nb.start, nb.index, k, box,
             0.0, -9.81)
-    tail = (0.0, np.zeros(0), np.zeros(0), n, False)
-    off = rates_pass(*args, (FORMS["none"], 0.0, 0.0, 0.0, 0.0), *tail)
+    off = rates_pass(*args, None, None, None)
     for form in ("morris1997", "monaghan1992"):   # (szmidt2014's mu_a mu_b / (mu_a + mu_b) is 0/0)
-        on = rates_pass(*args, (FORMS[form], 0.0, 3.0, 0.0, 0.0), *tail)
+        on = rates_pass(*args, (FORMS[form], 0.0, 3.0, 0.0, 0.0, u, v), None, None)
         for a, b in zip(off[:3], on[:3]):
             assert np.array_equal(a, b)
