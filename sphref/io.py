@@ -147,10 +147,23 @@ def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
     return fluid, clock
 
 
+# Settings added after runs and studies were first stored, with the value that reproduces what
+# was run before they existed: left out of a run's identity (the checkpoint's params hash, a
+# study row's hash) while they hold it, so that a stored run still resumes and a stored study
+# row is still found.  A new setting whose default keeps the old bits is added here.
+LATER_SETTINGS = {"kernel_eval": "exact"}
+
+
+def identity(params: dict) -> dict:
+    """The settings that identify a run: ``params`` less the LATER_SETTINGS at their old value."""
+    return {k: v for k, v in params.items()
+            if not (k in LATER_SETTINGS and v == LATER_SETTINGS[k])}
+
+
 def params_hash(params: dict) -> str:
     """A hash of a scene's parameters (t_end left out: a resume may extend the run)."""
     import hashlib
-    plain = {k: _plain(v) for k, v in sorted(params.items()) if k != "t_end"}
+    plain = {k: _plain(v) for k, v in sorted(identity(params).items()) if k != "t_end"}
     return hashlib.sha256(json.dumps(plain, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 

@@ -11,6 +11,11 @@ them for comparison.  All share one interface:
 * ``kernel_dwdr(k, r)`` the radial derivative dW/dr (for plots and tests),
 * ``k.support`` the support radius delta = R h (eq. 11, 13).
 
+The Gaussians' exponential is evaluated exactly (``math.exp``, the default) or, with
+``make_kernel(..., table=True)`` (setting ``kernel_eval = table``), read from a table of
+exp(-q^2) in q^2 with linear interpolation (:func:`gaussian_exp`): a named alternative for
+speed, whose error (relative, at most ``TABLE_ERROR`` = 6.0e-7) is stated and measured, not hidden.
+
 The gradient with respect to particle a is ``grad_a W_ab = dW/dr (r_ab) * x_ab / r_ab`` with
 ``x_ab = x_a - x_b``; for the Gaussian this is eq. (23), ``(2/h^2) (r_b - r_a) W*_ab``: it
 points from a towards b, since dW/dr <= 0.
@@ -21,7 +26,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 # Kernel identifiers (an int travels into numba; names stay in Python).
 GAUSSIAN = 0             # eq. (12), truncated at R h, not renormalised
@@ -40,6 +46,14 @@ KERNEL_NAMES = {v: k for k, v in KERNEL_IDS.items()}
 # Compact kernels have their own support radius in units of h.
 _NATIVE_R = {WENDLAND_C2: 2.0, CUBIC_SPLINE: 2.0}
 R_RANGE = (1.5, 5.0)
+
+KERNEL_EVALS = ("exact", "table")   # how the Gaussians' exponential is evaluated
+TABLE_STEP = 9.0 / 4096   # kernel_eval = table: nodes of exp(-s) every TABLE_STEP in s = q^2
+# Linear interpolation of exp(-s) on intervals of width ds errs by at most ds^2 / 8 of exp(-s)
+# (its second derivative over its value is 1): 6.0e-7, at any q and any R.
+TABLE_ERROR = TABLE_STEP ** 2 / 8.0
+_TABLE = np.exp(-TABLE_STEP * np.arange(int(R_RANGE[1] ** 2 / TABLE_STEP) + 2))
+_PER_STEP = 1.0 / TABLE_STEP
 
 
 class Kernel(NamedTuple):
@@ -67,8 +81,24 @@ class Kernel(NamedTuple):
     support2: float
 
 
-def _resolved(kind, h, R, norm, cut) -> Kernel:
-    return Kernel(kind, float(h), float(R), R * h, norm, cut, 1.0 / (h * h), (R * h) ** 2)
+class TabulatedKernel(NamedTuple):
+    """A Gaussian whose exponential is read from the table (kernel_eval = table): the fields
+    of :class:`Kernel`.  A type of its own, so that numba compiles each evaluation into the
+    loops without a test at every pair (:func:`gaussian_exp`)."""
+
+    kind: int
+    h: float
+    R: float
+    support: float
+    norm: float
+    cut: float
+    inv_h2: float
+    support2: float
+
+
+def _resolved(kind, h, R, norm, cut, table=False) -> Kernel | TabulatedKernel:
+    cls = TabulatedKernel if table else Kernel
+    return cls(kind, float(h), float(R), R * h, norm, cut, 1.0 / (h * h), (R * h) ** 2)
 
 
 def gaussian_normalisation_2d(h: float, R: float) -> float:
@@ -79,11 +109,11 @@ def gaussian_normalisation_2d(h: float, R: float) -> float:
     return math.pi * h * h * (1.0 - (1.0 + R * R) * math.exp(-R * R))
 
 
-def make_kernel(name: str, h: float, R: float | None = None) -> Kernel:
+def make_kernel(name: str, h: float, R: float | None = None, table: bool = False) -> Kernel:
     """Resolve a kernel by name for smoothing length ``h`` and support ``R`` (in units of h).
 
     The Gaussians take any R in R_RANGE (default 3); the compact kernels have R = 2 and refuse
-    another value.
+    another value.  ``table``: the Gaussians' exponential from a table (kernel_eval = table).
     """
     if name not in KERNEL_IDS:
         raise ValueError(f"kernel={name!r} is unknown; allowed: {sorted(KERNEL_IDS)}")
@@ -94,6 +124,9 @@ def make_kernel(name: str, h: float, R: float | None = None) -> Kernel:
         native = _NATIVE_R[kind]
         if R is not None and abs(R - native) > 1e-12:
             raise ValueError(f"kernel={name!r} has compact support R = {native}; got R={R}")
+        if table:
+            raise ValueError(f"kernel_eval='table' tabulates the Gaussians' exponential; "
+                             f"kernel={name!r} is a polynomial: use kernel_eval='exact'")
         if kind == WENDLAND_C2:
             norm = 7.0 / (4.0 * math.pi * h * h)
         else:
@@ -106,12 +139,35 @@ def make_kernel(name: str, h: float, R: float | None = None) -> Kernel:
         norm = 1.0 / (math.pi * h * h)  # Eq. (12)
     else:
         norm = 1.0 / gaussian_normalisation_2d(h, R)  # Eq. (13)
-    return _resolved(kind, h, R, norm, math.exp(-R * R))
+    return _resolved(kind, h, R, norm, math.exp(-R * R), table)
 
 
 # The hot loops pass r^2 = |x_ab|^2: the Gaussians need no square root at all.
 # Each kernel gives its value W(r) and its gradient factor F(r) = (1/r) dW/dr, so that
 # grad_a W_ab = F_ab x_ab with x_ab = x_a - x_b.
+
+def gaussian_exp(k, r2):
+    """exp(-q^2) at q^2 = r2 / h^2 <= R^2: exactly for a :class:`Kernel`, by linear
+    interpolation in the table (relative error at most TABLE_ERROR) for a
+    :class:`TabulatedKernel`.  Compiled code chooses by the kernel's type (below)."""
+    if isinstance(k, TabulatedKernel):
+        return _exp_table(r2 * k.inv_h2)
+    return math.exp(-r2 * k.inv_h2)
+
+
+@njit(cache=True, inline="always")
+def _exp_table(s):
+    t = s * _PER_STEP
+    i = int(t)
+    return _TABLE[i] + (t - i) * (_TABLE[i + 1] - _TABLE[i])
+
+
+@overload(gaussian_exp, inline="always")
+def _gaussian_exp_compiled(k, r2):
+    if isinstance(k, types.BaseNamedTuple) and k.instance_class is TabulatedKernel:
+        return lambda k, r2: _exp_table(r2 * k.inv_h2)
+    return lambda k, r2: math.exp(-r2 * k.inv_h2)
+
 
 @njit(cache=True)
 def gaussian(k, r2):
@@ -124,7 +180,7 @@ def gaussian(k, r2):
     """
     if r2 > k.support2:
         return 0.0
-    return k.norm * math.exp(-r2 * k.inv_h2)  # Eq. (12)
+    return k.norm * gaussian_exp(k, r2)  # Eq. (12)
 
 
 @njit(cache=True)
@@ -132,7 +188,7 @@ def gaussian_normalised(k, r2):
     """Eq. (13): truncated, normalised Gaussian W_N = [exp(-q^2) - exp(-R^2)] / K2."""
     if r2 > k.support2:
         return 0.0
-    return k.norm * (math.exp(-r2 * k.inv_h2) - k.cut)  # Eq. (13)
+    return k.norm * (gaussian_exp(k, r2) - k.cut)  # Eq. (13)
 
 
 @njit(cache=True)
@@ -144,7 +200,7 @@ def gaussian_f(k, r2):
     """
     if r2 > k.support2:
         return 0.0
-    return -2.0 * k.inv_h2 * k.norm * math.exp(-r2 * k.inv_h2)  # Eq. (23)
+    return -2.0 * k.inv_h2 * k.norm * gaussian_exp(k, r2)  # Eq. (23)
 
 
 @njit(cache=True)
@@ -225,7 +281,7 @@ def kernel_wf(k, r2):
     support first): one exponential for the Gaussians (the same bits as ``kernel_w`` and
     ``kernel_f`` called apart)."""
     if k.kind == GAUSSIAN or k.kind == GAUSSIAN_NORMALISED:
-        e = math.exp(-r2 * k.inv_h2)
+        e = gaussian_exp(k, r2)
         w = k.norm * e if k.kind == GAUSSIAN else k.norm * (e - k.cut)   # Eq. (12) or (13)
         return w, -2.0 * k.inv_h2 * k.norm * e                           # Eq. (23)
     return kernel_w(k, r2), kernel_f(k, r2)

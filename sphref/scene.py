@@ -15,7 +15,7 @@ import numpy as np
 
 from .boundaries import METHODS as CYLINDER_METHODS
 from .cylinder import PRESSURES as CYLINDER_PRESSURES
-from .kernels import KERNEL_IDS, Kernel
+from .kernels import KERNEL_EVALS, KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
 from .walls import MIRROR_PRESSURES, WALL_CROSSINGS
@@ -91,6 +91,10 @@ SOLVER_PARAMS = (
     Param("h_over_dx", 1.3, "-", "smoothing length over particle spacing", 1.0, 3.0),
     Param("R", 3.0, "-", "kernel support over h (Gaussians; eq. 13)", 1.5, 5.0),
     Param("kernel", "gaussian_normalised", "-", "smoothing kernel", choices=tuple(KERNEL_IDS)),
+    Param("kernel_eval", "exact", "-",
+          "the Gaussians' exponential: exact (math.exp) or table (linear interpolation in q^2 "
+          "over 4096 intervals, relative error at most 6.0e-7 at R = 3; sphref.kernels)",
+          choices=KERNEL_EVALS),
     Param("rho0", 1000.0, "kg/m^3", "reference density", 1.0, 1e5),
     Param("gamma", 7.0, "-", "Tait exponent of eq. (6)", 1.0, 10.0),
     Param("gravity", 9.81, "m/s^2", "gravitational acceleration g, b = (0, -g)", 0.0, 100.0),

@@ -223,7 +223,9 @@ def _spec(scene: str):
 
 def settings_hash(scene: str, resolved: dict) -> str:
     """The identity of a run: its scene and every resolved setting (t_end included)."""
-    text = json.dumps({"scene": scene, "settings": resolved}, sort_keys=True, default=str)
+    from .io import identity
+    text = json.dumps({"scene": scene, "settings": identity(resolved)}, sort_keys=True,
+                      default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

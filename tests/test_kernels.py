@@ -92,3 +92,38 @@ def test_kernel_by_name_and_errors():
         make_kernel("gaussian", -1.0, 3.0)
     assert make_kernel("gaussian", 2.0, 3.0).support == 6.0
     assert kernel_dwdr(make_kernel("cubic_spline", 1.0), 2.5) == 0.0
+
+
+# -- kernel_eval = table: the Gaussians' exponential from a table -----------------------------
+
+@pytest.mark.parametrize("name,R", [("gaussian", 3.0), ("gaussian_normalised", 3.0),
+                                    ("gaussian_normalised", 5.0), ("gaussian_normalised", 1.5)])
+def test_tabulated_gaussian_within_its_stated_error(name, R):
+    """W* = norm exp(-q^2) read from the table against math.exp on a grid 50 times finer than
+    the table's, over the whole support: the relative error stays at the stated bound
+    ds^2 / 8 (reached between nodes), and W and F come from the same exponential."""
+    from sphref.kernels import TABLE_ERROR, kernel_f, kernel_wf
+    exact, table = make_kernel(name, H, R), make_kernel(name, H, R, table=True)
+    r2 = np.linspace(0.0, exact.support2, 200_001)
+    e = np.exp(-r2 * exact.inv_h2)
+    f_t = np.array([kernel_f(table, q) for q in r2])
+    rel = np.abs(f_t / (-2.0 * table.inv_h2 * table.norm) / e - 1.0)
+    assert rel.max() <= TABLE_ERROR * (1.0 + 1e-6)
+    assert rel.max() > 0.5 * TABLE_ERROR        # the bound is the error, not a loose guess
+    for q in r2[::1000]:
+        w, f = kernel_wf(table, q)
+        assert (w, f) == (kernel_w(table, q), kernel_f(table, q))
+        # W = norm (e - cut): the exponential's error TABLE_ERROR e, never more
+        assert abs(w - kernel_w(exact, q)) <= TABLE_ERROR * (1 + 1e-6) * exact.norm * \
+            math.exp(-q * exact.inv_h2) + 1e-15 * exact.norm
+
+
+def test_tabulated_kernel_unity_by_quadrature():
+    """The table's interpolation error integrates to below 1e-6 of the unity of eq. (13)."""
+    assert integral(make_kernel("gaussian_normalised", H, 3.0, table=True)) == \
+        pytest.approx(1.0, abs=1e-6)
+
+
+def test_table_refused_for_a_polynomial_kernel():
+    with pytest.raises(ValueError, match="kernel_eval"):
+        make_kernel("wendland_c2", H, table=True)

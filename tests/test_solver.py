@@ -222,3 +222,25 @@ def test_kept_neighbour_list_matches_a_fresh_list_every_step():
     for k in ("x", "y", "u", "v", "rho"):
         ref = np.abs(getattr(b, k)).max()
         assert np.allclose(getattr(a, k), getattr(b, k), rtol=0, atol=1e-10 * max(ref, 1.0)), k
+
+
+def test_tabulated_kernel_run_stays_within_round_off_of_the_exact_one():
+    """kernel_eval = table changes each pair's kernel by at most 6e-7 relative: over 40 steps of
+    the dam break the particles move apart from the exact run by far less than a spacing, yet
+    not by zero (the table is really used)."""
+    params = {"dx": 0.146 / 15, "t_end": 0.02}
+    exact = Runner(build_scene("dam_break", params)).run(progress=False)
+    table = Runner(build_scene("dam_break", {**params, "kernel_eval": "table"})).run(progress=False)
+    dx = params["dx"]
+    gap = np.hypot(exact.fluid.x - table.fluid.x, exact.fluid.y - table.fluid.y).max()
+    assert 0.0 < gap < 1e-6 * dx
+    assert np.abs(exact.fluid.rho / table.fluid.rho - 1.0).max() < 1e-6
+
+
+def test_a_setting_added_later_keeps_the_identity_of_stored_runs():
+    """kernel_eval = exact (what every run before the setting existed used) leaves the params
+    hash as it was without the key; table makes another run."""
+    from sphref import io
+    p = {"dx": 0.01, "cfl": 0.25}
+    assert io.params_hash({**p, "kernel_eval": "exact"}) == io.params_hash(p)
+    assert io.params_hash({**p, "kernel_eval": "table"}) != io.params_hash(p)

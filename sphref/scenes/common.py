@@ -43,7 +43,8 @@ def uniform_water(x_range, y_range, dx: float, s: dict, u_max: float, settings: 
 
 def scene_kernel(s: dict, dx: float):
     return make_kernel(s["kernel"], s["h_over_dx"] * dx, None if s["kernel"] in
-                       ("wendland_c2", "cubic_spline") else s["R"])
+                       ("wendland_c2", "cubic_spline") else s["R"],
+                       table=s.get("kernel_eval", "exact") == "table")
 
 
 def tank_walls(length: float, slip: str):
