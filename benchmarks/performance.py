@@ -5,8 +5,11 @@ For every verification case the harness records the wall time of each run beside
 (method, variant, resolution, wall time, headline error) and a plot of error against wall
 time, one line per method and variant over the resolution ladder, so that the fastest way to
 a given accuracy can be read off (``reports/performance/``).  With ``--dam-break`` it also runs
-the dam break at a/20, a/30, a/40 for two settings (XSPH on, the paper's form, and off) and
-measures the surge front against Koshizuka & Oka (1996).
+the dam break at a/20, a/30, a/40 for three settings (XSPH on, the paper's form; XSPH off; the
+paper's form with ``kernel_eval = table``) and measures the surge front against Koshizuka & Oka
+(1996); a variant of the default also gets its largest front difference from the default's run
+at the same resolution, to set beside the error (and the change between resolutions).
+Take it on a quiet machine: the wall times are the point.
 """
 from __future__ import annotations
 
@@ -69,26 +72,42 @@ def plot_table(df: pd.DataFrame, title: str, path: Path) -> None:
     plt.close(fig)
 
 
+def machine_state() -> str:
+    """The load average now (1, 5, 15 min) and the date, for the report."""
+    import datetime
+    import os
+    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    return f"on {datetime.date.today()}, load average {load} at the end of the runs"
+
+
 def dam_break_front(out: Path) -> pd.DataFrame:
     from sphref.run import Runner
     from sphref.scenes import build_scene
     a, g, T_end = 0.146, 9.81, 2.5
-    rows = []
-    for label, extra in (("xsph 0.5 (paper)", {}), ("xsph off", {"xsph_eps": 0.0})):
+    rows, fronts = [], {}
+    variants = (("xsph 0.5 (paper)", {}), ("xsph off", {"xsph_eps": 0.0}),
+                ("xsph 0.5, kernel_eval table", {"kernel_eval": "table"}))
+    for label, extra in variants:
         for n in (20, 30, 40):
             t_end = T_end / math.sqrt(2 * g / a)
             scene = build_scene("dam_break", {"dx": a / n, "t_end": t_end, "series_dt": t_end / 200,
                                               "output_dt": 10.0, **extra})
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = Runner(scene).run(progress=False)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             s = res.series
             T = s["t"].to_numpy() * math.sqrt(2 * g / a)
             z = s["front_over_a"].to_numpy()
+            fronts[label, n] = z
             sel = KO_T <= T_end
             err = float(np.sqrt(np.mean((np.interp(KO_T[sel], T, z) - KO_Z[sel]) ** 2)))
-            rows.append({"method": label, "resolution": n, "wall_s": wall, "error": err,
+            base = fronts.get((variants[0][0], n))
+            rows.append({"method": label, "resolution": n, "wall_s": wall, "cpu_over_wall":
+                         cpu / wall, "error": err,
                          "metric": "front RMS error / a (Koshizuka & Oka 1996, T <= 2.5)",
+                         "front_vs_default": float(np.max(np.abs(z - base)))
+                         if base is not None and len(base) == len(z) and label != variants[0][0]
+                         else float("nan"),
                          "n_fluid": scene.fluid.n})
     return pd.DataFrame(rows)
 
@@ -119,7 +138,8 @@ def main(argv=None) -> int:
         df = dam_break_front(OUT)
         df.to_csv(OUT / "dam_break_front.csv", index=False)
         plot_table(df, "dam break: front error against wall time", OUT / "dam_break_front.png")
-        lines += ["## dam_break front", "", markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
+        lines += ["## dam_break front", "", f"Measured {machine_state()}.", "",
+                  markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
     elif (OUT / "dam_break_front.csv").exists():     # the last measured table, kept
         df = pd.read_csv(OUT / "dam_break_front.csv")
         lines += ["## dam_break front", "", markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]

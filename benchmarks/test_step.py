@@ -78,3 +78,9 @@ def test_step_periodic_without_walls(benchmark, n):
 def test_step_dam_break_viscous(benchmark, form):
     sc = dam(100_000, viscosity=form, mu=1.0e-3)
     bench_step(benchmark, sc, f"step: dam break, viscosity {form} (compare the inviscid step)")
+
+
+@pytest.mark.parametrize("n", [100_000])
+def test_step_dam_break_table_kernel(benchmark, n):
+    bench_step(benchmark, dam(n, kernel_eval="table"),
+               "step: dam break, kernel_eval table (compare the exact step)")
