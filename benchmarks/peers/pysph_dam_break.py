@@ -6,7 +6,10 @@ Run with PySPH's own interpreter (its own virtual environment):
 
 Prints one JSON line: fluid and boundary particle counts, steps, wall seconds of the run
 (compilation excluded: PySPH caches its generated extension, so the driver runs a warm-up
-first), and the surge front x_max(t).  Matched to sphref: the column a x 2a at spacing dx
+first), the loop time (from the end of the first step to the end of the last, timed in
+``post_step``: set-up, the first step and the output are left out, as for sphref), the
+neighbours within the kernel's support per fluid particle (fluid and boundary sources, by
+PySPH's own neighbour search) and the surge front x_max(t).  Matched to sphref: the column a x 2a at spacing dx
 with m = rho0 dx^2 and h = hdx dx set from this dx (the stock example keeps the mass of its
 default spacing), the Gaussian kernel with support 3h, the same c0 and the same number of
 force evaluations per step (two: EPECIntegrator, like the predictor-corrector (54)-(55)).
@@ -35,6 +38,7 @@ class DamBreak(Application):
     def initialize(self):
         self.dx, self.tf, self.c0, self.hdx = (float(v) for v in os.environ["PEER"].split())
         self.front = []
+        self.stamps = []
 
     def create_particles(self):
         dx, h = self.dx, self.hdx * self.dx
@@ -66,8 +70,26 @@ class DamBreak(Application):
                                      pfreq=10 ** 9)
 
     def post_step(self, solver):
+        self.stamps.append((time.perf_counter(), time.process_time()))
         if solver.count % 10 == 0:
             self.front.append((solver.t, float(self.particles[0].x.max() + 0.5 * self.dx)))
+
+
+def neighbours_per_fluid(particles):
+    """Mean number of sources (fluid and boundary, self included) within the Gaussian's support
+    3h of a fluid particle, by PySPH's linked-list search."""
+    from pysph.base.nnps import LinkedListNNPS
+    from cyarray.api import UIntArray
+    nnps = LinkedListNNPS(dim=2, particles=particles, radius_scale=3.0)
+    nnps.update()
+    nbrs, total = UIntArray(), 0
+    n = particles[0].get_number_of_particles()
+    for src in range(len(particles)):
+        nnps.set_context(src_index=src, dst_index=0)
+        for i in range(n):
+            nnps.get_nearest_particles(src, 0, i, nbrs)
+            total += nbrs.length
+    return total / n
 
 
 if __name__ == "__main__":
@@ -77,6 +99,11 @@ if __name__ == "__main__":
     app.run(["--disable-output", "-q", "-d", outdir] + extra)
     wall = time.perf_counter() - t0
     fl, wl = app.particles
+    (w0, c0), (w1, c1) = app.stamps[0], app.stamps[-1]
     print(json.dumps({"n_fluid": int(fl.get_number_of_particles()),
                       "n_boundary": int(wl.get_number_of_particles()),
-                      "steps": int(app.solver.count), "wall_s": wall, "front": app.front}))
+                      "steps": int(app.solver.count), "wall_s": wall,
+                      "loop_s": w1 - w0, "loop_cpu_s": c1 - c0,
+                      "loop_steps": len(app.stamps) - 1,
+                      "neighbours_per_fluid": neighbours_per_fluid(app.particles),
+                      "front": app.front}))
