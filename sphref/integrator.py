@@ -21,7 +21,7 @@ the two passes.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit, prange
@@ -429,21 +429,16 @@ class Solver:
         hood = self.refresh(self.hood, fluid, t) if self.hood is not None else \
             self.neighbourhood(fluid, t)
         r0 = self.rates(fluid, t, hood)
-        half = fluid.copy()
-        half.rho = fluid.rho + 0.5 * dt * r0.M   # Eq. (54)
-        half.u = fluid.u + 0.5 * dt * r0.Fx
-        half.v = fluid.v + 0.5 * dt * r0.Fy
-        half.x = fluid.x + 0.5 * dt * r0.Gu
-        half.y = fluid.y + 0.5 * dt * r0.Gv
+        half = replace(fluid,                    # Eq. (54); m and pid are shared, not copied
+                       rho=fluid.rho + 0.5 * dt * r0.M, u=fluid.u + 0.5 * dt * r0.Fx,
+                       v=fluid.v + 0.5 * dt * r0.Fy, x=fluid.x + 0.5 * dt * r0.Gu,
+                       y=fluid.y + 0.5 * dt * r0.Gv)
         self.wrap(half, t + 0.5 * dt)
         self.hood = self.refresh(hood, half, t + 0.5 * dt)
         r1 = self.rates(half, t + 0.5 * dt, self.hood, shifting=self.shifting != "none")
-        new = fluid.copy()
-        new.rho = fluid.rho + dt * r1.M          # Eq. (55)
-        new.u = fluid.u + dt * r1.Fx
-        new.v = fluid.v + dt * r1.Fy
-        new.x = fluid.x + dt * r1.Gu
-        new.y = fluid.y + dt * r1.Gv
+        new = replace(fluid,                     # Eq. (55)
+                      rho=fluid.rho + dt * r1.M, u=fluid.u + dt * r1.Fx, v=fluid.v + dt * r1.Fy,
+                      x=fluid.x + dt * r1.Gu, y=fluid.y + dt * r1.Gv)
         if r1.shift_grads is not None:
             near = None
             if self.shift_near_cylinder and self.cyl is not None:

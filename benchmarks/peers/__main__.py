@@ -105,8 +105,11 @@ def sphref_child(spec: dict) -> dict:
     from sphref.run import Runner
     from sphref.scenes import build_scene
     dx, t_end, threads = spec["dx"], spec["t_end"], spec["threads"]
+    # a series row every 10th step of a throughput run (PySPH records its front so), 200 rows
+    # in the front's run
+    step = 0.25 * 1.3 * dx / build_scene("dam_break", {"dx": dx}).c0
     params = {"dx": dx, "t_end": t_end, "threads": threads, "output_dt": 10 * t_end,
-              "series_dt": t_end / 200}
+              "series_dt": t_end / 200 if spec["front"] else 10 * step}
     scene = build_scene("dam_break", params)
     runner = Runner(scene)
     first = runner.run(t_end=1e-9, progress=False)            # one step: compiles everything
