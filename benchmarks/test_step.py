@@ -80,7 +80,17 @@ def test_step_dam_break_viscous(benchmark, form):
     bench_step(benchmark, sc, f"step: dam break, viscosity {form} (compare the inviscid step)")
 
 
-@pytest.mark.parametrize("n", [100_000])
-def test_step_dam_break_table_kernel(benchmark, n):
-    bench_step(benchmark, dam(n, kernel_eval="table"),
-               "step: dam break, kernel_eval table (compare the exact step)")
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("kernel_eval", ["exact", "table"])
+def test_step_dam_break_threads(benchmark, kernel_eval, threads):
+    """The N = 1e5 dam-break step on one and two threads, the Gaussian exact and tabulated
+    (issue 14's targets: 6e5 particle-steps/s on one thread, 1e6 on two)."""
+    import numba
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    benchmark.extra_info["threads"] = numba.get_num_threads()
+    try:
+        bench_step(benchmark, dam(100_000, kernel_eval=kernel_eval),
+                   f"step: dam break, kernel_eval {kernel_eval}, {threads} thread(s)")
+    finally:
+        numba.set_num_threads(before)
