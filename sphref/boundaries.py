@@ -65,9 +65,22 @@ class CylinderBoundary:
     def volumes(self, hood, rho):
         return hood.m[:hood.n_src] / rho
 
-    def surface_pressure(self, hood, V, p):
-        """The fluid pressure at the boundary points (MLS or Shepard, ``cylinder_sampling``)."""
-        c, s = self.cyl, hood.at_surface
+    def surface_pressure(self, hood, V, p, u, v, t):
+        """The fluid pressure at the boundary points (``cylinder_sampling``: MLS or Shepard at
+        the surface, or the MLS fit at CARRY_DEPTH dx into the fluid carried to the surface by
+        the normal momentum balance dp/dn = rho0 (b . n + u_t^2 / a) of a fixed wall)."""
+        c = self.cyl
+        if c.sampling == "carried":
+            s = hood.at_carried
+            xq, yq = c.carried_points()
+            p_q, u_q, v_q = C.sample_fields(xq, yq, hood.x, hood.y, V, np.stack([p, u, v]),
+                                            s.start, s.index, hood.n_src, self.sol.k,
+                                            self.sol.box)
+            bx, by = self.sol.body_at(t)
+            u_t = -u_q * c.ny + v_q * c.nx
+            d = C.CARRY_DEPTH * c.dx
+            return p_q - d * self.sol.rho0 * (bx * c.nx + by * c.ny + u_t * u_t / c.a)
+        s = hood.at_surface
         return C.sample(c.xs, c.ys, hood.x, hood.y, V, p, s.start, s.index, hood.n_src,
                         self.sol.k, self.sol.box, c.sampling == "mls")
 
@@ -162,7 +175,7 @@ class Eq31(CylinderBoundary):
 
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
-        p_s = self.surface_pressure(hood, V, p)
+        p_s = self.surface_pressure(hood, V, p, u, v, t)
         p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V)
         uk, vk = self.velocities(hood, V, u, v)
         return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)
@@ -234,7 +247,7 @@ class Adami2012(CylinderBoundary):
 
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
-        p_s = self.surface_pressure(hood, V, p)
+        p_s = self.surface_pressure(hood, V, p, u, v, t)
         p_k, ut, vt = self.adami(hood, rho, p, u, v, t)
         zero = np.zeros(self.cyl.nk)
         if self.sol.viscosity == NONE:
@@ -255,7 +268,8 @@ class MonaghanKajtar2009(CylinderBoundary):
 
     def state(self, hood, rho, p, u, v, t):
         z = np.zeros(0)
-        return CylinderState(z, z, z, z, z, z, self.surface_pressure(hood, self.volumes(hood, rho), p))
+        return CylinderState(z, z, z, z, z, z, self.surface_pressure(hood, self.volumes(hood, rho),
+                                                                      p, u, v, t))
 
     def extra_acceleration(self, hood, nf):
         c, s, r = self.cyl, self.sol, hood.at_virtual
@@ -300,7 +314,7 @@ class Marrone2011(CylinderBoundary):
 
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
-        p_s = self.surface_pressure(hood, V, p)
+        p_s = self.surface_pressure(hood, V, p, u, v, t)
         p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
         p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V, (p_m, u_m, v_m))
         uk, vk = self.reflect(u_m, v_m)

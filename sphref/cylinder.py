@@ -34,7 +34,12 @@ Choices the paper leaves open (NOTES.md; documented in docs/choices.md):
   eq. (6) (plus the background pressure).
 * Sampling at the surface (``cylinder_sampling``): ``mls`` (default) -- a moving-least-squares
   fit, linear in x and y, of the fluid (and wall mirrors) at each boundary point, exact for
-  linear fields even with the support cut by the cylinder; or ``shepard`` -- eq. (17).
+  linear fields even with the support cut by the cylinder; or ``shepard`` -- eq. (17); or
+  ``carried`` -- the MLS fit of p, u, v at ``CARRY_DEPTH`` dx into the fluid along each normal,
+  carried to the surface by the normal momentum balance of a fixed wall,
+  p_s = p(a + d) - d rho0 (b . n + u_t^2 / a) (the balance the virtual pressure uses): the
+  one-sided fit at the surface itself extrapolates across the first layer of fluid, whose error
+  in a wave is of the size of the horizontal force (the flume: docs/cylinder.md).
 * The resultant: F = - oint p n ds by the trapezoidal rule over the boundary points (spectrally
   accurate for a periodic integrand), theta counter-clockwise from +x; cross-check: the sum of
   the pair forces the fluid exerts on the virtual particles (or the reaction of the repulsive
@@ -56,7 +61,8 @@ from .momentum import pressure_term
 from .viscosity import viscous_term
 
 PRESSURES = ("surface", "adami", "balance")
-SAMPLINGS = ("mls", "shepard")
+SAMPLINGS = ("mls", "shepard", "carried")   # cylinder_sampling
+CARRY_DEPTH = 2.0   # cylinder_sampling = carried: the fit's depth into the fluid, in dx
 MK_SPACING_RATIO = 2.0   # beta = fluid spacing / boundary-particle spacing (Monaghan & Kajtar: 2)
 
 
@@ -107,6 +113,11 @@ class Cylinder:
     def surface_point(self):
         """The point on r = a at each virtual particle's angle."""
         return self.xc + self.a * self.nxk, self.yc + self.a * self.nyk
+
+    def carried_points(self):
+        """The points CARRY_DEPTH dx into the fluid along each boundary point's normal."""
+        r = self.a + CARRY_DEPTH * self.dx
+        return self.xc + r * self.nx, self.yc + r * self.ny
 
     def mirror_points(self):
         """r_m = x_c + (2a - r_k) e_r: each virtual particle's image across the surface."""

@@ -210,6 +210,7 @@ class Neighbourhood:
     at_surface: Neighbours | None = None
     at_virtual: Neighbours | None = None
     at_mirror: Neighbours | None = None   # near the virtual particles' mirror points
+    at_carried: Neighbours | None = None  # near the points of cylinder_sampling = carried
 
 
 class Solver:
@@ -275,6 +276,8 @@ class Solver:
             hood.at_virtual = neighbour_list(cells, c.xk, c.yk)
             if self.boundary.needs_mirror:
                 hood.at_mirror = neighbour_list(cells, *c.mirror_points())
+            if c.sampling == "carried":
+                hood.at_carried = neighbour_list(cells, *c.carried_points())
         return hood
 
     def restore_neighbourhood(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> None:
@@ -316,7 +319,8 @@ class Solver:
         x, y, m = self._with_ghost_positions(fluid, g)
         return Neighbourhood(g, hood.nb, x, y, m, hood.x_ref, hood.y_ref, hood.n_src,
                              w_ref=hood.w_ref, t_ref=hood.t_ref, at_surface=hood.at_surface,
-                             at_virtual=hood.at_virtual, at_mirror=hood.at_mirror)
+                             at_virtual=hood.at_virtual, at_mirror=hood.at_mirror,
+                             at_carried=hood.at_carried)
 
     def mutable_state(self) -> tuple:
         """What a step changes in the solver itself: the kept list and the counters."""

@@ -14,7 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .boundaries import METHODS as CYLINDER_METHODS
-from .cylinder import PRESSURES as CYLINDER_PRESSURES
+from .cylinder import PRESSURES as CYLINDER_PRESSURES, SAMPLINGS as CYLINDER_SAMPLINGS
 from .kernels import KERNEL_EVALS, KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
@@ -177,8 +177,9 @@ CYLINDER_PARAMS = (
           "along b), adami (Adami et al. 2012 extrapolation) or balance (the mirror point's "
           "pressure less the normal momentum balance rho (b.n + u_t^2/a) over 2 d)",
           choices=CYLINDER_PRESSURES),
-    Param("cylinder_sampling", "mls", "-", "fluid sampled at the surface by mls (linear) or shepard",
-          choices=("mls", "shepard")),
+    Param("cylinder_sampling", "mls", "-", "the surface pressure p(theta): mls (linear fit at "
+          "the surface), shepard, or carried (mls fit 2 dx into the fluid, carried to the "
+          "surface by the normal momentum balance)", choices=CYLINDER_SAMPLINGS),
     Param("cylinder_fill", "rings", "-",
           "fluid near the cylinder at t = 0: rings (concentric rings at a + (l + 1/2) dx, the "
           "image of the virtual rings), packed (the rings and their seam with the lattice "

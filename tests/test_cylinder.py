@@ -96,6 +96,30 @@ def test_mls_sample_reproduces_a_linear_field_at_the_surface():
     assert np.abs(shep - (3.0 + 2.0 * c.xs - 5.0 * c.ys)).max() > 1e-3  # one-sided: biased
 
 
+def test_carried_sampling_is_exact_for_a_hydrostatic_field_and_adds_the_centripetal_term():
+    """cylinder_sampling = carried: the MLS fit 2 dx into the fluid carried to the surface by
+    dp/dn = rho0 (b . n + u_t^2 / a). On a hydrostatic field at rest it returns the exact
+    surface pressure (the fit is exact for a linear field, the carry for its gradient); with a
+    uniform tangential speed U it adds rho0 U^2 / a times the depth, no more."""
+    sc = build_scene("cylinder_flume", {"d_over_dx": 8, "cylinder_sampling": "carried"})
+    sol = Solver(sc)
+    fluid, c = sc.fluid, sc.cylinder
+    hood = sol.neighbourhood(fluid, 0.0)
+    g, rho0 = 9.81, sol.rho0
+    p = 1e4 + rho0 * g * (0.3 - hood.x * 0.0 - hood.y)       # every source: fluid and mirrors
+    V = hood.m / rho0
+    zero = np.zeros(hood.x.size)
+    got = sol.boundary.surface_pressure(hood, V, p, zero, zero, 0.0)
+    assert np.allclose(got, 1e4 + rho0 * g * (0.3 - c.ys), rtol=0, atol=1e-8 * 1e4)
+    # a rigid rotation about the centre: u_t = Omega r at the fit's radius, u_t^2 / a carried
+    Om = 0.7
+    u, v = -Om * (hood.y - c.yc), Om * (hood.x - c.xc)
+    spun = sol.boundary.surface_pressure(hood, V, p, u, v, 0.0)
+    d = C.CARRY_DEPTH * c.dx
+    ut = Om * (c.a + d)
+    assert np.allclose(got - spun, d * rho0 * ut * ut / c.a, rtol=1e-9)
+
+
 def test_adami_extrapolation_is_exact_for_a_hydrostatic_field():
     sc, fluid, c = open_scene(method="adami2012")
     k = kernel()

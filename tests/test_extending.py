@@ -17,7 +17,7 @@ class Frozen(B.CylinderBoundary):
 
     def state(self, hood, rho, p, u, v, t):
         V = self.volumes(hood, rho)
-        p_s = self.surface_pressure(hood, V, p)
+        p_s = self.surface_pressure(hood, V, p, u, v, t)
         p_k = self.carried_pressure(p_s, t)
         z = np.zeros(self.cyl.nk)
         return B.CylinderState(self.density(p_k), p_k, z, z, z, z, p_s)
