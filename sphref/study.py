@@ -196,14 +196,18 @@ class Study:
     report: dict = field(default_factory=dict)
     checks: tuple = ()
     about: str = ""
+    skip: tuple = ()    # partial axis assignments whose combinations are left out
 
     def runs(self) -> list[Run]:
-        """The sweep: every combination of the axes, in the order the file lists them."""
+        """The sweep: every combination of the axes, in the order the file lists them, less
+        those a ``[[skip]]`` entry matches (e.g. the seeds of an unperturbed run)."""
         spec = _spec(self.scene)
         names = list(self.axes)
         out = []
         for i, values in enumerate(itertools.product(*(self.axes[n] for n in names))):
             axes = dict(zip(names, values))
+            if any(all(axes.get(k) == v for k, v in sk.items()) for sk in self.skip):
+                continue
             settings = {"threads": 1, **self.fixed, **axes}
             resolved = spec.resolve(settings)
             out.append(Run(i, axes, settings, resolved, settings_hash(self.scene, resolved)))
@@ -238,10 +242,10 @@ def load_study(path: Path, out: Path | None = None) -> Study:
         raise ValueError(f"study file {path} is missing") from None
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"study file {path} is not valid TOML: {err}") from None
-    unknown = sorted(set(doc) - {"study", "fixed", "axes", "report", "check"})
+    unknown = sorted(set(doc) - {"study", "fixed", "axes", "report", "check", "skip"})
     if unknown:
         raise ValueError(f"study file {path}: unknown table {unknown[0]!r}; allowed: study, "
-                         f"fixed, axes, report, check")
+                         f"fixed, axes, report, check, skip")
     head = doc.get("study", {})
     for key in ("name", "scene", "measures"):
         if key not in head:
@@ -269,11 +273,17 @@ def load_study(path: Path, out: Path | None = None) -> Study:
             raise ValueError(f"study file {path}: check on {check.measure!r}, which is not "
                              f"among the study's measures")
         checks.append(check)
+    skip = tuple(doc.get("skip", []))
+    for sk in skip:
+        bad = [k for k in sk if k not in axes or sk[k] not in axes[k]]
+        if bad:
+            raise ValueError(f"study file {path}: [[skip]] names {bad[0]}={sk[bad[0]]!r}, which "
+                             f"is not a value of an axis; axes: {axes}")
     report = doc.get("report", {})
     where = Path(out) if out is not None else Path(head.get("out", "reports/studies"))
     study = Study(head["name"], head.get("title", head["name"]), head["scene"],
                   doc.get("fixed", {}), axes, measures, where, report, tuple(checks),
-                  head.get("about", ""))
+                  head.get("about", ""), skip)
     study.runs()            # every combination must be a valid setting: checked now, not later
     return study
 
@@ -423,6 +433,8 @@ def write_report(study: Study) -> Path:
     """The study's table, verdict and plot: <out>/<name>.md and <name>.png."""
     from .provenance import markdown_table, provenance_line
     table = read_table(study)
+    if not table.empty:     # the study's runs (a row of an earlier version of the file stays stored)
+        table = table[table["hash"].astype(str).isin({r.hash for r in study.runs()})]
     verdict, lines = judge(study, table)
     md = study.out / f"{study.name}.md"
     shown = ["run", *study.axes, "outcome", "t_unstable", *study.measures, "wall_s"]

@@ -70,6 +70,8 @@ def test_a_killed_study_reruns_no_finished_run(tmp_path):
     ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[axes]\ndx=[-1.0]', "dx"),
     ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[extra]\na=1',
      "unknown table 'extra'"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[axes]\nseed=[1, 2]\n'
+     '[[skip]]\nseed=3', "[[skip]] names seed=3"),
 ])
 def test_a_bad_study_file_is_a_clear_error(tmp_path, text, needle):
     f = tmp_path / "s.toml"
@@ -77,3 +79,15 @@ def test_a_bad_study_file_is_a_clear_error(tmp_path, text, needle):
     with pytest.raises(ValueError, match=None) as err:
         load_study(f)
     assert needle in str(err.value)
+
+
+def test_skip_leaves_out_the_matching_combinations(tmp_path):
+    """[[skip]]: a jitter-free lattice needs one seed, not two (the same run twice)."""
+    f = tmp_path / "s.toml"
+    f.write_text('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["mass_drift"]\n'
+                 '[axes]\nlattice_jitter=[0.0, 0.1]\nseed=[1, 2]\n'
+                 '[[skip]]\nlattice_jitter=0.0\nseed=2\n')
+    runs = load_study(f).runs()
+    assert [(r.axes["lattice_jitter"], r.axes["seed"]) for r in runs] == \
+        [(0.0, 1), (0.1, 1), (0.1, 2)]
+    assert len({r.hash for r in runs}) == 3
