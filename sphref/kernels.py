@@ -81,19 +81,10 @@ class Kernel(NamedTuple):
     support2: float
 
 
-class TabulatedKernel(NamedTuple):
-    """A Gaussian whose exponential is read from the table (kernel_eval = table): the fields
-    of :class:`Kernel`.  A type of its own, so that numba compiles each evaluation into the
-    loops without a test at every pair (:func:`gaussian_exp`)."""
-
-    kind: int
-    h: float
-    R: float
-    support: float
-    norm: float
-    cut: float
-    inv_h2: float
-    support2: float
+# A Gaussian whose exponential is read from the table (kernel_eval = table): the fields of
+# Kernel under a type of its own, so that numba compiles each evaluation into the loops without
+# a test at every pair (gaussian_exp).
+TabulatedKernel = NamedTuple("TabulatedKernel", [(f, Kernel.__annotations__[f]) for f in Kernel._fields])
 
 
 def _resolved(kind, h, R, norm, cut, table=False) -> Kernel | TabulatedKernel:
