@@ -84,7 +84,8 @@ class Kernel(NamedTuple):
 # A Gaussian whose exponential is read from the table (kernel_eval = table): the fields of
 # Kernel under a type of its own, so that numba compiles each evaluation into the loops without
 # a test at every pair (gaussian_exp).
-TabulatedKernel = NamedTuple("TabulatedKernel", [(f, Kernel.__annotations__[f]) for f in Kernel._fields])
+TabulatedKernel = NamedTuple("TabulatedKernel",
+                             [(f, Kernel.__annotations__[f]) for f in Kernel._fields])
 
 
 def _resolved(kind, h, R, norm, cut, table=False) -> Kernel | TabulatedKernel:
