@@ -22,7 +22,9 @@ from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
 
-SAMPLED_PAIRS_WARN = 0.10  # warn once when |F_sampled - F_pairs| exceeds this part of |F_pairs|
+SAMPLED_PAIRS_WARN = 0.10  # warn once when a component of F_sampled - F_pairs exceeds this
+#                            part of that component's largest |F_pairs| so far ...
+COMPONENT_MATTERS = 0.02   # ... once that largest value is at least this part of |F_pairs|
                            # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
 PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
 MIN_PARTICLES = 10      # fewer fluid particles than this is not a scene
@@ -94,6 +96,7 @@ class Runner:
                              f"{MIN_PARTICLES} are needed (dx too large for the domain?)")
         self.solver = Solver(scene)
         self._warned_force = False
+        self._force_peak = {"x": 0.0, "y": 0.0}   # largest |pair force| so far, per component
         self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
         self.dir = RunDirectory(run_dir, self.params_hash) if run_dir else None
         self.run_dir = self.dir.path if self.dir is not None else None
@@ -181,22 +184,34 @@ class Runner:
                         "cylinder_sampled_over_pairs": ratio,
                         "cylinder_gap_min_over_dx": rep["gap_min_over_dx"],
                         "cylinder_reflections": self.solver.cylinder_reflections})
-            c = self.solver.cyl
-            scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
-            apart = math.hypot(rep["fx"] - rep["fx_pairs"], rep["fy"] - rep["fy_pairs"])
-            if apart > SAMPLED_PAIRS_WARN * pairs and pairs > scale and not self._warned_force:
-                self._warned_force = True
-                warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the resultant of the sampled "
-                              f"surface pressure differs from the pair force on the cylinder by "
-                              f"{apart / pairs:.0%} of it (more than {SAMPLED_PAIRS_WARN:.0%}): "
-                              f"the boundary is not consistent at this resolution; "
-                              f"cylinder_fx/fy report the pair force", RuntimeWarning,
-                              stacklevel=2)
+            self._check_force(rep, pairs, t)
             frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
                                   "p": rep["p"]})
             self._pressure_rows.append(frame)
             self._pressure_all.append(frame)
         return row
+
+    def _check_force(self, rep: dict, pairs: float, t: float) -> None:
+        """Warn once when the sampled resultant and the pair force part: each component against
+        its own largest pair value so far (a ratio of the vectors says nothing of a horizontal
+        wave load under a buoyancy ten times larger, docs/cylinder.md section 7)."""
+        c = self.solver.cyl
+        scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
+        for axis in ("x", "y"):
+            f_pairs, f_sampled = rep[f"f{axis}_pairs"], rep[f"f{axis}"]
+            peak = self._force_peak[axis] = max(self._force_peak[axis], abs(f_pairs))
+            if self._warned_force or peak <= max(COMPONENT_MATTERS * pairs, scale):
+                continue
+            apart = abs(f_sampled - f_pairs)
+            if apart > SAMPLED_PAIRS_WARN * peak:
+                self._warned_force = True
+                warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the {axis} component of the "
+                              f"resultant of the sampled surface pressure differs from the pair "
+                              f"force on the cylinder by {apart / peak:.0%} of its largest value "
+                              f"so far (more than {SAMPLED_PAIRS_WARN:.0%}): p(theta) is not "
+                              f"consistent with the boundary's force at this resolution; "
+                              f"cylinder_fx/fy report the pair force", RuntimeWarning,
+                              stacklevel=3)
 
     def pressure(self, fluid: Fluid) -> np.ndarray:
         s = self.solver
