@@ -101,7 +101,8 @@ def gaussian_normalisation_2d(h: float, R: float) -> float:
     return math.pi * h * h * (1.0 - (1.0 + R * R) * math.exp(-R * R))
 
 
-def make_kernel(name: str, h: float, R: float | None = None, table: bool = False) -> Kernel:
+def make_kernel(name: str, h: float, R: float | None = None,
+                table: bool = False) -> Kernel | TabulatedKernel:
     """Resolve a kernel by name for smoothing length ``h`` and support ``R`` (in units of h).
 
     The Gaussians take any R in R_RANGE (default 3); the compact kernels have R = 2 and refuse
