@@ -14,7 +14,10 @@ D_a is added to the density rate M_a of eq. (50) at both stages, in the same gat
 (``sphref.integrator.rates_pass``); the renormalised gradient is gathered one pass earlier,
 with the XSPH velocity (``velocity_pass``).  The sums run over the fluid
 and its wall mirrors, not the cylinder's virtual particles: no density flux through the
-cylinder.  Both forms are antisymmetric in the pair (psi_ab = psi_ba, grad_a W_ab = -grad_b
+cylinder.  A mirror's renormalised gradient is the gradient of the density field the mirrors
+extend across the wall (``sphref.walls.ghost_gradient``: reflected geometrically, plus the
+hydrostatic carry of the mirror pressure), so that psi vanishes across a wall too for the
+resting column.  Both forms are antisymmetric in the pair (psi_ab = psi_ba, grad_a W_ab = -grad_b
 W_ba), so sum_a V_a D_a = 0 over the fluid: the diffusion moves density, it creates none.
 """
 from __future__ import annotations

@@ -39,7 +39,7 @@ from .particles import Fluid, Ghosts
 from .scene import SOLVER_DEFAULTS, resolve_filters
 from .shifting import SHIFT_REACH, shift, shifting_terms
 from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
-from .walls import ghost_state, make_ghosts, place_ghosts, reflect_crossed
+from .walls import ghost_gradient, ghost_state, make_ghosts, place_ghosts, reflect_crossed
 from .xsph import xsph_term
 
 SKIN = 0.1  # neighbour-list skin in units of h
@@ -349,6 +349,16 @@ class Solver:
         gu, gv = g.map_vector(fu, fv)
         return np.concatenate([fu, gu]), np.concatenate([fv, gv])
 
+    def with_ghost_gradient(self, fluid: Fluid, g: Ghosts, rho_g: np.ndarray, gx: np.ndarray,
+                            gy: np.ndarray):
+        """The fluid's density gradient and the ghosts' (the gradient of the mirrored density
+        field, sphref.walls.ghost_gradient)."""
+        if not g.n:
+            return gx, gy
+        ggx, ggy = ghost_gradient(g, self.walls, fluid, rho_g, gx, gy, self.mirror_pressure,
+                                  self.gravity, self.rho0, self.P0, self.gamma)
+        return np.concatenate([gx, ggx]), np.concatenate([gy, ggy])
+
     def all_sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
         """Mass, density, pressure and velocities of every source: fluid, ghosts, virtual.
 
@@ -395,7 +405,8 @@ class Solver:
             (self.viscosity, self.mu, self.c0, self.alpha, self.beta, u_visc, v_visc)
         diffusion = None
         if self.diffusion != "none":
-            gx, gy = self.with_ghosts(g, gx, gy) if renormalise else (np.zeros(ns),) * 2
+            gx, gy = self.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
+                else (np.zeros(ns),) * 2
             diffusion = (self.diffusion_coef, ns, gx, gy)
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
                                       Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,

@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from .eos import tait_density
+from .eos import local_sound_speed, tait_density
 from .particles import Fluid, Ghosts, Kind
 
 MIRROR_PRESSURES = ("hydrostatic", "copy")
@@ -149,6 +149,44 @@ def ghost_state(ghosts: Ghosts, fluid: Fluid, p: np.ndarray, mode: str, gravity:
     # p_g = p_src + rho_src b . (x_g - x_src), b = (0, -g)
     pg = p[ghosts.src] - fluid.rho[ghosts.src] * gravity * (ghosts.y - fluid.y[ghosts.src])
     return tait_density(pg, rho0, P0, gamma), pg
+
+
+def ghost_gradient(ghosts: Ghosts, walls, fluid: Fluid, rho_g: np.ndarray, gx: np.ndarray,
+                   gy: np.ndarray, mode: str, gravity: float, rho0: float, P0: float,
+                   gamma: float):
+    """The ghosts' density gradient, the gradient of the field that :func:`ghost_state`
+    extends across the walls (the renormalised gradient of ``density_filter = antuono2010``).
+
+    A ghost at x_g = R x_src + c (R the reflection of its chain of walls, a diagonal of signs)
+    carries p_g = p_src + rho_src b . (x_g - x_src) (``hydrostatic``), so
+    grad p_g = R grad p_src + rho_src (I - R) b + b . (x_g - x_src) R grad rho_src  and
+    grad rho_g = grad p_g / c^2(rho_g), with grad p_src = c^2(rho_src) grad rho_src
+    (c^2 = dp/drho of eq. 6).  With ``copy`` it is
+    R grad rho_src.  The gradient of a scalar field is reflected geometrically, never by the
+    velocity's map (which also reverses the tangential component at a no-slip wall and adds
+    2 v_wall at a moving one).
+    """
+    if not ghosts.n:
+        return np.empty(0), np.empty(0)
+    ex, ey = np.ones(ghosts.n), np.ones(ghosts.n)
+    axes = np.array([wall.axis for wall in walls], dtype=np.int64)
+    for column in (0, 1):
+        wi = ghosts.chain[:, column]
+        on = wi >= 0
+        axis = np.where(on, axes[np.maximum(wi, 0)], -1)
+        ex[axis == 0] *= -1.0
+        ey[axis == 1] *= -1.0
+    gxs, gys = ex * gx[ghosts.src], ey * gy[ghosts.src]
+    if mode == "copy" or gravity == 0.0:      # without gravity p_g = p_src: rho_g = rho_src
+        return gxs, gys
+    rho_s = fluid.rho[ghosts.src]
+    c2_s = local_sound_speed(rho_s, rho0, P0, gamma) ** 2
+    c2_g = local_sound_speed(rho_g, rho0, P0, gamma) ** 2
+    lift = -gravity * (ghosts.y - fluid.y[ghosts.src])     # b . (x_g - x_src), b = (0, -g)
+    # grad p_g = (c^2_src + b . (x_g - x_src)) R grad rho_src + rho_src (I - R) b,
+    # (I - R) b = (0, -(1 - ey) g)
+    return ((c2_s + lift) * gxs / c2_g,
+            ((c2_s + lift) * gys - rho_s * (1.0 - ey) * gravity) / c2_g)
 
 
 WALL_CROSSINGS = ("reflect", "stop")

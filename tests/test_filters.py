@@ -114,3 +114,24 @@ def test_shifting_corrects_a_linear_field_to_the_new_position():
     assert np.allclose(fluid.u[interior], 0.2 + 0.5 * fluid.x[interior], atol=2e-3 * 0.5 * DX)
     assert np.allclose(fluid.rho[interior], 1000.0 + 30.0 * fluid.y[interior], atol=2e-3 * 30 * DX)
     assert math.isfinite(float(fluid.rho.sum()))
+
+
+def test_antuono_keeps_the_resting_column_in_equilibrium_across_its_walls():
+    """The exact Tait column with mirror walls: psi_ab of Antuono et al. vanishes for a linear
+    density, also across the bottom wall when the mirrors carry the gradient of the field they
+    extend (sphref.walls.ghost_gradient).  Below the surface layer the density rate is then set
+    by the column's curvature alone; a mirror gradient reflected like a velocity gives a rate of
+    the order delta c0 |grad rho| = delta rho0 g / c0 at the bottom (the slow pumping that set
+    the 60 s column moving, reports/stability/hydrostatic_long.md)."""
+    from sphref.integrator import Solver
+    from sphref.scenes import build_scene
+    sc = build_scene("hydrostatic_column", {"dx": 0.025, "depth": 0.5, "width": 0.5,
+                                            "density_filter": "antuono2010", "xsph_eps": 0.0})
+    solver = Solver(sc)
+    # delta c0 |grad rho| = (delta h c0) / h * rho0 g / c0^2
+    scale = solver.diffusion_coef / solver.k.h * 1000.0 * 9.81 / solver.c0 ** 2
+    below = sc.fluid.y < 0.5 - 3.0 * 1.3 * 0.025
+    M = solver.rates(sc.fluid, 0.0).M
+    assert np.abs(M[below]).max() < 1e-3 * scale
+    solver.with_ghost_gradient = lambda fluid, g, rho_g, gx, gy: solver.with_ghosts(g, gx, gy)
+    assert np.abs(solver.rates(sc.fluid, 0.0).M[below]).max() > 0.3 * scale

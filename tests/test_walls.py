@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 
 from sphref.particles import Fluid
-from sphref.walls import Wall, ghost_state, make_ghosts, reflect_crossed
+from sphref.eos import tait_density, tait_pressure
+from sphref.walls import Wall, ghost_gradient, ghost_state, make_ghosts, place_ghosts, \
+    reflect_crossed
 
 
 def one_particle(x, y, u, v):
@@ -67,3 +69,43 @@ def test_reflect_crossed_particle():
     n = reflect_crossed(f, [Wall.fixed("bottom", 1, 0.0, +1)], 0.0)
     assert n == 1
     assert f.y.tolist() == [0.01, 0.2] and f.v.tolist() == [2.0, -2.0] and f.u.tolist() == [1.0, 1.0]
+
+
+@pytest.mark.parametrize("mode", ["hydrostatic", "copy"])
+def test_ghost_gradient_is_the_gradient_of_the_mirrored_density(mode):
+    """The ghosts' density gradient against a central difference of the ghost density itself
+    (ghost_state), moving each source by +-eps: in a corner of a moving no-slip piston and a
+    free-slip bottom, under gravity, for a smooth non-linear density field.  Neither the wall's
+    velocity nor its slip may enter a scalar's gradient."""
+    rho0, P0, gamma, g_acc = 1000.0, 7e4, 7.0, 9.81
+    piston = Wall("piston", 0, lambda t: 0.02 + 0.1 * t, +1, "no", velocity=lambda t: 0.1)
+    walls = [piston, Wall.fixed("bottom", 1, 0.0, +1)]
+
+    def field(x, y):          # a smooth density and its exact gradient
+        rho = 1010.0 - 20.0 * y + 3.0 * np.sin(7.0 * x) * np.cos(5.0 * y)
+        return rho, 21.0 * np.cos(7.0 * x) * np.cos(5.0 * y), \
+            -20.0 - 15.0 * np.sin(7.0 * x) * np.sin(5.0 * y)
+
+    x = np.array([0.09, 0.12, 0.2, 0.1, 0.35])
+    y = np.array([0.03, 0.08, 0.02, 0.25, 0.05])
+    t = 0.5
+
+    def ghosts_at(xs, ys, g=None):
+        rho, gx, gy = field(xs, ys)
+        f = Fluid.new(xs, ys, rho, 1.0)
+        g = make_ghosts(f, walls, t, support=0.15) if g is None else place_ghosts(g, f, walls, t)
+        rho_g, _ = ghost_state(g, f, tait_pressure(rho, rho0, P0, gamma), mode, g_acc, rho0, P0,
+                               gamma)
+        return f, g, rho_g, gx, gy
+
+    f, g, rho_g, gx, gy = ghosts_at(x, y)
+    chains = {tuple(c) for c in g.chain.tolist()}
+    assert chains == {(0, -1), (1, -1), (0, 1)}     # piston, bottom, and the corner's doubles
+    ggx, ggy = ghost_gradient(g, walls, f, rho_g, gx, gy, mode, g_acc, rho0, P0, gamma)
+    eps = 1e-6
+    for axis, computed in ((0, ggx), (1, ggy)):
+        plus, minus = [ghosts_at(x + s * eps * (axis == 0), y + s * eps * (axis == 1), g)
+                       for s in (1.0, -1.0)]
+        moved = (plus[1].x - minus[1].x) if axis == 0 else (plus[1].y - minus[1].y)
+        reference = (plus[2] - minus[2]) / moved     # d rho_g / d x_g along the axis
+        assert np.allclose(computed, reference, rtol=1e-6, atol=1e-6)
