@@ -345,9 +345,12 @@ def _row(study: Study, run: Run, result: dict, commit: str) -> dict:
 
 
 def pending(study: Study) -> tuple[pd.DataFrame, list[Run]]:
-    """The stored table and the runs whose hash it does not hold yet."""
+    """The stored table and the runs it holds no result of yet: a hash it does not hold, or a
+    row whose outcome is ``error`` (a settings error or a failed task says nothing about the
+    method: it is tried again, and its row replaced; ``unstable`` is a result and stays)."""
     table = read_table(study)
-    done = set(table["hash"].astype(str)) if not table.empty else set()
+    done = set() if table.empty else \
+        set(table.loc[table["outcome"].astype(str) != "error", "hash"].astype(str))
     return table, [r for r in study.runs() if r.hash not in done]
 
 
@@ -365,7 +368,9 @@ def execute(study: Study, workers: int | None = None, scheduler: str | None = No
     if not todo:
         return table
     commit = commit_id()
-    rows = [] if table.empty else table.to_dict("records")
+    again = {r.hash for r in todo}
+    rows = [] if table.empty else \
+        [row for row in table.to_dict("records") if str(row["hash"]) not in again]
     bar = _bar(len(todo), study.name) if progress else None
 
     def store(i, result):

@@ -62,6 +62,24 @@ def test_a_killed_study_reruns_no_finished_run(tmp_path):
                                   check_dtype=False)   # a CSV of one row reads 0.0 as 0
 
 
+def test_a_run_that_ended_in_error_is_tried_again(tmp_path):
+    """An ``error`` row (here: a failed task, written by hand) is no result of the method: the
+    next ``study run`` runs it again and replaces its row; the other rows stay as they were."""
+    study = load_study(TINY, tmp_path)
+    first = execute(study, workers=1, progress=False)
+    broken = first.copy()
+    broken.loc[broken["run"] == 1, ["outcome", "reason"]] = ["error", "RuntimeError: lost"]
+    broken.loc[broken["run"] == 1, "t_reached"] = float("nan")
+    broken.to_csv(study.table_path, index=False)
+    assert [r.index for r in pending(study)[1]] == [1]
+    again = execute(study, workers=1, progress=False).sort_values("run").reset_index(drop=True)
+    assert len(again) == 4 and (again["outcome"] != "error").all()
+    pd.testing.assert_frame_equal(again.drop(columns=TIMES), first.drop(columns=TIMES),
+                                  check_dtype=False)
+    kept = again["run"] != 1
+    assert (again.loc[kept, "wall_s"].to_numpy() == first.loc[kept, "wall_s"].to_numpy()).all()
+
+
 @pytest.mark.parametrize("text,needle", [
     ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["mass_drift"]\n[axes]\nwobble=[1]',
      "'wobble' is not a setting of scene 'hydrostatic_column'"),
