@@ -22,7 +22,6 @@ import scipy.linalg
 
 from . import cylinder as C
 from .eos import tait_density
-from .viscosity import NONE
 
 
 @dataclass
@@ -150,10 +149,13 @@ class CylinderBoundary:
     def pair_force(self, hood, rho, p, u, v, cs: CylinderState):
         """The force the fluid exerts on the virtual particles: (pressure part, viscous part)."""
         c, s, r = self.cyl, self.sol, hood.at_virtual
+        vis = s.scheme.viscous          # None: the pressure part only (form 0)
+        form, mu, alpha, beta = (0, 0.0, 0.0, 0.0) if vis is None else \
+            (vis.form, vis.mu, vis.alpha, vis.beta)
         return C.pair_force_on_virtual(
             c.xk, c.yk, cs.rho * c.V, cs.rho, cs.p, cs.u_visc, cs.v_visc, hood.x, hood.y,
-            hood.m, rho, p, u, v, r.start, r.index, hood.n_src, s.k, s.box, s.viscosity, s.mu,
-            s.c0, s.alpha, s.beta)
+            hood.m, rho, p, u, v, r.start, r.index, hood.n_src, s.k, s.box, form, mu, s.c0,
+            alpha, beta)
 
     def report(self, hood, fluid, rho, p, u, v, cs: CylinderState) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
@@ -250,7 +252,7 @@ class Adami2012(CylinderBoundary):
         p_s = self.surface_pressure(hood, V, p, u, v, t)
         p_k, ut, vt = self.adami(hood, rho, p, u, v, t)
         zero = np.zeros(self.cyl.nk)
-        if self.sol.viscosity == NONE:
+        if self.sol.scheme.viscous is None:
             return CylinderState(self.density(p_k), p_k, zero, zero, zero, zero, p_s)
         return CylinderState(self.density(p_k), p_k, zero, zero, -ut, -vt, p_s)
 
@@ -318,7 +320,7 @@ class Marrone2011(CylinderBoundary):
         p_m, u_m, v_m = self.mirror_sample(hood, V, p, u, v)
         p_k = self.virtual_pressure(hood, rho, p, u, v, p_s, t, V, (p_m, u_m, v_m))
         uk, vk = self.reflect(u_m, v_m)
-        if self.sol.viscosity == NONE:
+        if self.sol.scheme.viscous is None:
             return CylinderState(self.density(p_k), p_k, uk, vk, uk, vk, p_s)
         return CylinderState(self.density(p_k), p_k, uk, vk, -u_m, -v_m, p_s)
 

@@ -44,8 +44,10 @@ def read_config(path) -> dict:
 
 
 def cmd_scenes(args) -> int:
+    from .scheme import scheme_of
     for name, spec in sorted(SCENES.items()):
         print(f"{name}\n    {spec.doc.splitlines()[0] if spec.doc else ''}")
+        print(f"    scheme with the defaults: {'; '.join(scheme_of(build_scene(name, {})).terms())}")
         own = {p.name for p in spec.params}
         for p in sorted(spec.all_params().values(), key=lambda p: (p.name not in own, p.name)):
             print(f"    {p.name:<16} = {p.default!r:<22} [{p.unit}]  {p.doc}; {p.allowed()}")

@@ -72,6 +72,11 @@ class Piston:
             raise ValueError(f"setting generator={self.program!r} is unknown; allowed: "
                              f"{', '.join(PROGRAMS)}")
 
+    def describe(self) -> str:
+        """The program in words (the run's scheme, sphref.scheme)."""
+        return (f"piston {self.program} pulse, eq. (48): A_m = {self.A_m:g} m/s, eta = "
+                f"{self.eta:g} 1/s, n = {self.n}, t_d = {self.t_d:g} s")
+
     def velocity(self, t):
         return sum(w * piston_velocity_eq48(np.asarray(t, float) - s * self.t_d, self.A_m,
                                             self.eta, self.n) for s, w in PROGRAMS[self.program])

@@ -29,16 +29,15 @@ from numba import njit, prange
 from . import cylinder as cyl_mod
 from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
-from .diffusion import FORMS as DIFFUSION, diffusion_term, renormalisation_terms, \
-    renormalised_gradient
+from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradient
 from .eos import tait_pressure
 from .kernels import kernel_wf
 from .momentum import pressure_term
 from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
 from .particles import Fluid, Ghosts
-from .scene import SOLVER_DEFAULTS, resolve_filters
+from .scheme import Diffusion, scheme_of
 from .shifting import SHIFT_REACH, shift, shifting_terms
-from .viscosity import FORMS, NONE, monaghan_alpha, viscous_term
+from .viscosity import viscous_term
 from .walls import ghost_gradient, ghost_state, make_ghosts, place_ghosts, reflect_crossed
 from .xsph import xsph_term
 
@@ -217,49 +216,22 @@ class Solver:
     """Assembles the work of one scene and advances its fluid."""
 
     def __init__(self, scene):
-        s = scene.params
         self.scene = scene
+        self.scheme = sch = scheme_of(scene)   # the terms of the run: the solver branches on it
         self.k = scene.kernel
         self.walls = scene.walls
         self.box = scene.box
-        self.rho0 = float(s["rho0"])
-        self.gamma = float(s["gamma"])
-        self.gravity = float(s["gravity"])
-        self.P0 = scene.P0
-        self.c0 = scene.c0
-        self.xsph_eps = float(s["xsph_eps"])
-        self.mirror_pressure = s["mirror_pressure"]
-        self.reinit_every = int(s["reinit_every"])   # used when density_filter = reinit
-        self.reinit_kernel = s["reinit_kernel"]
-        self.bx, self.by = scene.body_force
-        self.body = float(np.hypot(self.bx, self.by))  # |b| for the body-force dt limit
-        self.viscosity = FORMS[s["viscosity"]]
-        self.mu = float(s["mu"])
-        self.nu = self.mu / self.rho0 if self.viscosity != NONE else 0.0
-        self.alpha = float(s["alpha"]) or monaghan_alpha(self.nu, self.k.h, self.c0)
-        self.beta = float(s["beta"])
-        self.reflect = s["wall_crossing"] == "reflect" and bool(scene.walls)
+        self.rho0, self.gamma, self.P0, self.c0 = sch.rho0, sch.gamma, sch.P0, sch.c0
         self.reflections = 0  # particles returned across a wall so far (wall_crossing=reflect)
         self.skin = SKIN * self.k.h
         self.rebuilds = 0     # lists rebuilt because they went stale (moved > skin/2)
         self.hood = None      # the neighbourhood kept from step to step (Verlet list)
-        self.body_ramp = scene.body_ramp   # b(t) = body_force * ramp(t), or constant
-        self.density_filter, self.shifting = resolve_filters(s, scene.cylinder is not None)
-        self.diffusion = self.density_filter if self.density_filter in DIFFUSION else "none"
-        d = {**SOLVER_DEFAULTS, **s}   # settings a hand-built scene may leave out
-        self.diffusion_coef = float(d["delta"]) * self.k.h * self.c0
-        self.shifting_a = float(d["shifting_a"])
-        self.shift_near_cylinder = d["shifting_region"] == "cylinder"
         self.cyl = scene.cylinder          # None: no cylinder work at all
         self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
-        self.reflect_cylinder = s["wall_crossing"] == "reflect"
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
 
     def body_at(self, t: float):
-        if self.body_ramp is None:
-            return self.bx, self.by
-        r = float(self.body_ramp(t))
-        return self.bx * r, self.by * r
+        return self.scheme.body_at(t)
 
     # -- neighbours ------------------------------------------------------------------------
     def neighbourhood(self, fluid: Fluid, t: float) -> Neighbourhood:
@@ -339,7 +311,7 @@ class Solver:
         g = hood.ghosts
         if not g.n:
             return fluid.rho, p
-        rho_g, p_g = ghost_state(g, fluid, p, self.mirror_pressure, self.gravity,
+        rho_g, p_g = ghost_state(g, fluid, p, self.scheme.walls.pressure, self.scheme.gravity,
                                  self.rho0, self.P0, self.gamma)
         return np.concatenate([fluid.rho, rho_g]), np.concatenate([p, p_g])
 
@@ -355,8 +327,8 @@ class Solver:
         field, sphref.walls.ghost_gradient)."""
         if not g.n:
             return gx, gy
-        ggx, ggy = ghost_gradient(g, self.walls, fluid, rho_g, gx, gy, self.mirror_pressure,
-                                  self.gravity, self.rho0, self.P0, self.gamma)
+        ggx, ggy = ghost_gradient(g, self.walls, fluid, rho_g, gx, gy, self.scheme.walls.pressure,
+                                  self.scheme.gravity, self.rho0, self.P0, self.gamma)
         return np.concatenate([gx, ggx]), np.concatenate([gy, ggy])
 
     def all_sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
@@ -385,29 +357,31 @@ class Solver:
         hood = hood or self.neighbourhood(fluid, t)
         nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
         m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
-        renormalise = self.diffusion == "antuono2010"
+        sch = self.scheme
+        diff = sch.density if isinstance(sch.density, Diffusion) else None
+        renormalise = diff is not None and diff.renormalised
         V = m / rho
         box = self.box.for_pairs()
-        if self.xsph_eps > 0.0 or renormalise:
+        if sch.xsph is not None or renormalise:
             Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
-                                           nb.index, self.k, box,
-                                           self.xsph_eps if self.xsph_eps > 0.0 else None,
+                                           nb.index, self.k, box, sch.xsph,
                                            ns if renormalise else None)
-        if self.xsph_eps > 0.0:
+        if sch.xsph is not None:
             Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
             if cs is not None and self.cyl.has_virtual:
                 Gk, Hk = self.boundary.corrected(hood, V[:ns], Gu_all, Gv_all, cs)
                 Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
         else:
             Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
-        bx, by = self.body_at(t)
-        viscous = None if self.viscosity == NONE else \
-            (self.viscosity, self.mu, self.c0, self.alpha, self.beta, u_visc, v_visc)
+        bx, by = sch.body_at(t)
+        vis = sch.viscous
+        viscous = None if vis is None else \
+            (vis.form, vis.mu, self.c0, vis.alpha, vis.beta, u_visc, v_visc)
         diffusion = None
-        if self.diffusion != "none":
+        if diff is not None:
             gx, gy = self.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
                 else (np.zeros(ns),) * 2
-            diffusion = (self.diffusion_coef, ns, gx, gy)
+            diffusion = (diff.coef, ns, gx, gy)
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
                                       Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
                                       viscous, diffusion, True if shifting else None)
@@ -426,9 +400,9 @@ class Solver:
     # -- the step ---------------------------------------------------------------------------
     def wrap(self, fluid: Fluid, t: float) -> None:
         """Bring particles back into the periodic box, and across walls they crossed."""
-        if self.reflect:
+        if self.scheme.walls is not None and self.scheme.walls.reflect:
             self.reflections += reflect_crossed(fluid, self.walls, t)
-        if self.cyl is not None and self.reflect_cylinder:
+        if self.cyl is not None and self.scheme.reflect_cylinder:
             self.cylinder_reflections += cyl_mod.reflect_crossed(self.cyl, fluid)
         b = self.box
         if b.Lx > 0.0:
@@ -450,15 +424,16 @@ class Solver:
                        y=fluid.y + 0.5 * dt * r0.Gv)
         self.wrap(half, t + 0.5 * dt)
         self.hood = self.refresh(hood, half, t + 0.5 * dt)
-        r1 = self.rates(half, t + 0.5 * dt, self.hood, shifting=self.shifting != "none")
+        shifting = self.scheme.shifting
+        r1 = self.rates(half, t + 0.5 * dt, self.hood, shifting=shifting is not None)
         new = replace(fluid,                     # Eq. (55)
                       rho=fluid.rho + dt * r1.M, u=fluid.u + dt * r1.Fx, v=fluid.v + dt * r1.Fy,
                       x=fluid.x + dt * r1.Gu, y=fluid.y + dt * r1.Gv)
         if r1.shift_grads is not None:
             near = None
-            if self.shift_near_cylinder and self.cyl is not None:
+            if shifting.near_cylinder and self.cyl is not None:
                 near = self.cyl.signed_distance(new.x, new.y) < SHIFT_REACH * self.cyl.dx
-            shift(new, r1.shift_grads, self.shifting_a, self.k.h, dt, near)
+            shift(new, r1.shift_grads, shifting.a, self.k.h, dt, near)
         self.wrap(new, t + dt)
         return new
 
@@ -469,7 +444,7 @@ class Solver:
         self.hood = hood
         m, rho, *_ = self.all_sources(fluid, t, hood)
         fluid.rho = reinitialise_density(hood.nb, hood.x, hood.y, m, rho, self.k, self.box,
-                                         fluid.n, self.reinit_kernel)
+                                         fluid.n, self.scheme.density.kernel)
 
     def sort_for_locality(self, fluid: Fluid) -> None:
         """Reorder the fluid arrays by cell, so that neighbours sit close in memory."""

@@ -36,6 +36,10 @@ class StreamRamp:
         self.f0 = f0
         self.T = math.sqrt(a / (8.0 * f0 * (0.25 - 1.0 / math.pi ** 2)))
 
+    def describe(self) -> str:
+        """The ramp in words (the run's scheme, sphref.scheme)."""
+        return f"body force ramped by sin^2 over {self.T:.4g} s"
+
     def ramp(self, t: float) -> float:
         return math.sin(0.5 * math.pi * t / self.T) ** 2 if t < self.T else 1.0
 

@@ -18,6 +18,7 @@ from .eos import tait_pressure
 from .integrator import Solver
 from .particles import Fluid
 from .rundir import RunDirectory
+from .scheme import Reinit
 from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
@@ -73,11 +74,12 @@ class RunResult:
 def resolved_values(scene, solver: Solver) -> dict:
     s = scene.params
     h = scene.kernel.h
-    limits = stability_limits(h, scene.c0, scene.u_max, solver.body, solver.nu, s["cfl"])
+    limits = stability_limits(h, scene.c0, scene.u_max, solver.scheme.body_magnitude,
+                              solver.scheme.nu, s["cfl"])
     return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
             "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] > 0 else "automatic",
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
-            "active_terms": scene.terms,
+            "active_terms": solver.scheme.terms(),
             **({"cylinder_centre_m": [scene.cylinder.xc, scene.cylinder.yc],
                 "cylinder_radius_m": scene.cylinder.a} if scene.cylinder is not None else {})}
 
@@ -110,8 +112,9 @@ class Runner:
         self.threads = int(s["threads"]) or (1 if scene.fluid.n < PARALLEL_FROM else
                                               numba.config.NUMBA_NUM_THREADS)
         if self.fixed_dt > 0.0:
-            limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, self.solver.body,
-                                      self.solver.nu, self.cfl)
+            sch = self.solver.scheme
+            limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, sch.body_magnitude,
+                                      sch.nu, self.cfl)
             check_fixed_dt(self.fixed_dt, limits, bool(s["force_dt"]))
 
     # -- time step ---------------------------------------------------------------------------
@@ -119,8 +122,9 @@ class Runner:
         if self.fixed_dt > 0.0:
             return self.fixed_dt
         v_max = float(np.sqrt((fluid.u ** 2 + fluid.v ** 2).max())) if fluid.n else 0.0
-        limits = stability_limits(self.scene.kernel.h, self.scene.c0, v_max, self.solver.body,
-                                  self.solver.nu, self.cfl)
+        sch = self.solver.scheme
+        limits = stability_limits(self.scene.kernel.h, self.scene.c0, v_max, sch.body_magnitude,
+                                  sch.nu, self.cfl)
         return min(limits.values())
 
     # -- guard -------------------------------------------------------------------------------
@@ -196,7 +200,8 @@ class Runner:
         its own largest pair value so far (a ratio of the vectors says nothing of a horizontal
         wave load under a buoyancy ten times larger, docs/cylinder.md section 7)."""
         c = self.solver.cyl
-        scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * self.solver.body
+        scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * \
+            self.solver.scheme.body_magnitude
         for axis in ("x", "y"):
             f_pairs, f_sampled = rep[f"f{axis}_pairs"], rep[f"f{axis}"]
             peak = self._force_peak[axis] = max(self._force_peak[axis], abs(f_pairs))
@@ -347,8 +352,8 @@ class Runner:
         where they fall due."""
         new = self.solver.step(fluid, t, dt)
         self.check(new, step + 1, t + dt)
-        if self.solver.density_filter == "reinit" and self.solver.reinit_every and \
-                (step + 1) % self.solver.reinit_every == 0:
+        reinit = self.solver.scheme.density
+        if isinstance(reinit, Reinit) and (step + 1) % reinit.every == 0:
             self.solver.reinitialise(new, t + dt)
         if self.reorder_every and (step + 1) % self.reorder_every == 0:
             self.solver.sort_for_locality(new)

@@ -213,7 +213,7 @@ class Scene:
     body_ramp: Callable | None = None     # b(t) = body_force * body_ramp(t), 0 <= ramp <= 1
     cylinder: Any = None                  # sphref.cylinder.Cylinder, or None
     forcing: Any = None                   # what drives it: a momentum.StreamRamp, a generator.Piston
-    terms: list = field(default_factory=list)
+    notes: list = field(default_factory=list)   # the scene's own set-up in words (scene.toml)
 
     @property
     def dx(self) -> float:

@@ -48,7 +48,7 @@ def test_a_registered_toy_scene_builds_runs_and_resumes(monkeypatch, tmp_path):
     from sphref.momentum import body_force
     from sphref.run import Runner, resume
     from sphref.scene import Param, scene
-    from sphref.scenes.common import resting_water, scene_kernel, tank_walls, terms_of
+    from sphref.scenes.common import resting_water, scene_kernel, tank_walls
 
     @scene(Param("depth", 0.2, "m", "water depth", 0.01, 10.0),
            Param("dx", 0.05, "m", "particle spacing", 1e-4, 0.1),
@@ -60,8 +60,7 @@ def test_a_registered_toy_scene_builds_runs_and_resumes(monkeypatch, tmp_path):
         walls = tank_walls(1.0, "free")
         return Scene("pond", dict(depth=depth, dx=dx, t_end=t_end, **s), fluid,
                      scene_kernel(s, dx), walls, domain=(0.0, 1.0, 0.0, 4.0 * depth), c0=c0,
-                     P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
-                     terms=terms_of(s, walls))
+                     P0=P0, t_end=t_end, body_force=body_force(s["gravity"]))
 
     monkeypatch.setitem(scenes.SCENES, "pond", pond.spec)
     sc = scenes.build_scene("pond", {"dx": 0.04})

@@ -129,7 +129,7 @@ def test_antuono_keeps_the_resting_column_in_equilibrium_across_its_walls():
                                             "density_filter": "antuono2010", "xsph_eps": 0.0})
     solver = Solver(sc)
     # delta c0 |grad rho| = (delta h c0) / h * rho0 g / c0^2
-    scale = solver.diffusion_coef / solver.k.h * 1000.0 * 9.81 / solver.c0 ** 2
+    scale = solver.scheme.density.coef / solver.k.h * 1000.0 * 9.81 / solver.c0 ** 2
     below = sc.fluid.y < 0.5 - 3.0 * 1.3 * 0.025
     M = solver.rates(sc.fluid, 0.0).M
     assert np.abs(M[below]).max() < 1e-3 * scale

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sphref.particles import Fluid
-from sphref.eos import tait_density, tait_pressure
+from sphref.eos import tait_pressure
 from sphref.walls import Wall, ghost_gradient, ghost_state, make_ghosts, place_ghosts, \
     reflect_crossed
 

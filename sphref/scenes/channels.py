@@ -6,7 +6,7 @@ import numpy as np
 from ..particles import Fluid
 from ..scene import Param, Scene, scene
 from ..walls import Wall
-from .common import scene_kernel, terms_of, uniform_water
+from .common import scene_kernel, uniform_water
 
 
 def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_speed, u_max,
@@ -28,7 +28,7 @@ def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_spe
     return Scene(name, params, fluid, scene_kernel(s, dx), walls,
                  box=periodic_box((0.0, length), None), domain=(0.0, length, 0.0, width),
                  u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(body_x, 0.0),
-                 diagnostics=diagnostics, terms=terms_of(s, walls) + [f"body force ({body_x:g}, 0)"])
+                 diagnostics=diagnostics)
 
 
 def _centreline(width, dx):

@@ -1,4 +1,4 @@
-"""What the scenes share: water at rest on a lattice, the kernel, tank walls, the printed terms."""
+"""What the scenes share: water at rest on a lattice, the kernel, tank walls."""
 from __future__ import annotations
 
 import math
@@ -9,7 +9,7 @@ from ..eos import tait_column_density
 from ..kernels import make_kernel
 from ..lattice import square_lattice
 from ..particles import Fluid
-from ..scene import lattice_mass, resolve_filters
+from ..scene import lattice_mass
 from ..timestep import resolve_sound_speed
 from ..walls import Wall
 
@@ -50,28 +50,3 @@ def scene_kernel(s: dict, dx: float):
 def tank_walls(length: float, slip: str):
     return [Wall.fixed("left", 0, 0.0, +1, slip), Wall.fixed("right", 0, length, -1, slip),
             Wall.fixed("bottom", 1, 0.0, +1, slip)]
-
-
-def terms_of(s: dict, walls) -> list[str]:
-    density, shifting = resolve_filters(s, s.get("cylinder", "none") != "none")
-    terms = ["continuity (50)", "pressure (51)", "gravity (51)" if s["gravity"] > 0 else None,
-             f"XSPH (52) eps={s['xsph_eps']}" if s["xsph_eps"] > 0 else None,
-             f"viscosity {s['viscosity']} mu={s['mu']:g} Pa s" if s["viscosity"] != "none" else None,
-             f"density re-init (53) {s['reinit_kernel']} every {s['reinit_every']}"
-             if density == "reinit" and s["reinit_every"] > 0 else None,
-             f"density diffusion {density} delta={s['delta']:g}"
-             if density not in ("reinit", "none") else None,
-             f"particle shifting {shifting} A={s['shifting_a']:g} ({s['shifting_region']})"
-             if shifting != "none" else None,
-             f"mirror walls ({', '.join(w.name + ':' + w.slip for w in walls)}), "
-             f"mirror pressure {s['mirror_pressure']}" if walls else None]
-    return [t for t in terms if t]
-
-
-def cylinder_term(s: dict) -> list[str]:
-    if s.get("cylinder", "none") == "none":
-        return []
-    from ..boundaries import BOUNDARIES
-    return [f"cylinder {s['cylinder']} (D = {s['cylinder_d']:g} m at ({s['cylinder_x']:g}, "
-            f"{s['cylinder_y']:g}), {BOUNDARIES[s['cylinder']].describe(s)}, sampling "
-            f"{s['cylinder_sampling']})"]

@@ -9,7 +9,7 @@ from ..momentum import body_force
 from ..particles import Fluid
 from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
 from ..walls import SLIPS, Wall
-from .common import cylinder_term, resting_water, scene_kernel, terms_of
+from .common import resting_water, scene_kernel
 
 
 @scene(
@@ -127,7 +127,4 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     return Scene("cylinder_flume", params, fluid, kernel, walls,
                    domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth),
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
-                   diagnostics=diagnostics, cylinder=cyl, forcing=piston,
-                   terms=terms_of(cs, walls) + cylinder_term(cs)
-                   + [f"piston {generator} pulse, eq. (48): A_m = {A_m:g} m/s, eta = {eta:g} 1/s, "
-                      f"n = {n}, t_d = {t_d:g} s"])
+                   diagnostics=diagnostics, cylinder=cyl, forcing=piston)

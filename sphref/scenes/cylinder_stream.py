@@ -8,7 +8,7 @@ from ..momentum import StreamRamp
 from ..particles import Fluid
 from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
 from ..walls import Wall
-from .common import cylinder_term, scene_kernel, terms_of, uniform_water
+from .common import scene_kernel, uniform_water
 
 
 @scene(
@@ -71,7 +71,4 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
     return Scene("cylinder_stream", params, fluid, kernel, walls,
                    box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H),
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
-                   diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl, forcing=stream,
-                   terms=terms_of(cs, walls) + cylinder_term(cs) + [f"body force f0 = {f0:g} m/s^2 "
-                                                                  f"along x, sin^2 ramp over "
-                                                                  f"{stream.T:.4g} s"])
+                   diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl, forcing=stream)

@@ -9,7 +9,7 @@ from ..momentum import body_force
 from ..particles import Fluid
 from ..scene import CYLINDER_PARAMS, Param, Scene, scene
 from ..walls import SLIPS
-from .common import cylinder_term, resting_water, scene_kernel, tank_walls, terms_of
+from .common import resting_water, scene_kernel, tank_walls
 
 
 @scene(
@@ -55,5 +55,5 @@ def dam_break(*, column_width, column_height, tank_length, dx, wall_slip, t_end,
                  # the tank is open at the top; the guard's box reaches 10 column heights
                  domain=(0.0, tank_length, 0.0, 10.0 * column_height),
                  u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
-                 diagnostics=diagnostics, terms=terms_of(s, walls) + cylinder_term(s),
+                 diagnostics=diagnostics,
                  cylinder=cyl)

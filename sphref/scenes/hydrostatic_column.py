@@ -11,7 +11,7 @@ from ..momentum import body_force
 from ..particles import Fluid
 from ..scene import CYLINDER_PARAMS, Param, Scene, lattice_mass, scene
 from ..walls import SLIPS
-from .common import cylinder_term, resting_water, scene_kernel, tank_walls, terms_of
+from .common import resting_water, scene_kernel, tank_walls
 
 
 @scene(
@@ -68,5 +68,5 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     return Scene("hydrostatic_column", params, fluid, kernel, walls,
                  domain=(0.0, width, 0.0, 2.0 * depth + 10 * dx), u_max=0.0,
                  c0=c0, P0=P0, t_end=t_end, body_force=body_force(s["gravity"]),
-                 diagnostics=diagnostics, terms=terms_of(s, walls) + cylinder_term(s),
+                 diagnostics=diagnostics,
                  cylinder=cyl)

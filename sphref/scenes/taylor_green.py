@@ -10,7 +10,7 @@ from ..lattice import square_lattice
 from ..particles import Fluid
 from ..scene import Param, Scene, lattice_mass, scene
 from ..timestep import resolve_sound_speed
-from .common import scene_kernel, terms_of
+from .common import scene_kernel
 
 
 def taylor_green_velocity(x, y, t: float, U: float, L: float, nu: float):
@@ -76,5 +76,4 @@ def taylor_green(*, n_across, box, U, background, t_end, **s) -> Scene:
     return Scene("taylor_green", params, fluid, scene_kernel(s, dx), [],
                  box=periodic_box((0.0, L), (0.0, L)), domain=(0.0, L, 0.0, L), u_max=U,
                  c0=c0, P0=P0, t_end=t_end, body_force=(0.0, 0.0), diagnostics=diagnostics,
-                 terms=terms_of(s, []) + [f"periodic box {L:g} m, background pressure "
-                                          f"{background:g} rho0 U^2"])
+                 notes=[f"periodic box {L:g} m, background pressure {background:g} rho0 U^2"])
