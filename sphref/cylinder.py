@@ -243,8 +243,8 @@ def fluid_normal_sums(xs, ys, nx, ny, x, y, V, u, v, start, index, n_src, k, box
             b = index[n]
             if b >= n_src:
                 continue
-            dx, dy = separation(xs[i], ys[i], x[b], y[b], box)
-            W = kernel_w(k, dx * dx + dy * dy)
+            x_sb, y_sb = separation(xs[i], ys[i], x[b], y[b], box)
+            W = kernel_w(k, x_sb * x_sb + y_sb * y_sb)
             sn[i] += V[b] * (u[b] * nx[i] + v[b] * ny[i]) * W
             st[i] += V[b] * (-u[b] * ny[i] + v[b] * nx[i]) * W
     return sn, st
@@ -268,18 +268,18 @@ def _fit(xq, yq, x, y, V, F, start, index, n_src, k, box, mls, empty):
             b = index[n]
             if b >= n_src:
                 continue
-            dx, dy = separation(x[b], y[b], xq[q], yq[q], box)   # x_bq = x_b - x_q
-            w = V[b] * kernel_w(k, dx * dx + dy * dy)
+            x_bq, y_bq = separation(x[b], y[b], xq[q], yq[q], box)   # x_bq = x_b - x_q
+            w = V[b] * kernel_w(k, x_bq * x_bq + y_bq * y_bq)
             m00 += w
-            m01 += w * dx
-            m02 += w * dy
-            m11 += w * dx * dx
-            m12 += w * dx * dy
-            m22 += w * dy * dy
+            m01 += w * x_bq
+            m02 += w * y_bq
+            m11 += w * x_bq * x_bq
+            m12 += w * x_bq * y_bq
+            m22 += w * y_bq * y_bq
             for f in range(nfld):
                 r[f, 0] += w * F[f, b]
-                r[f, 1] += w * F[f, b] * dx
-                r[f, 2] += w * F[f, b] * dy
+                r[f, 1] += w * F[f, b] * x_bq
+                r[f, 2] += w * F[f, b] * y_bq
         if m00 <= 0.0:
             continue
         # Cramer's rule for the first unknown of M c = r
@@ -326,10 +326,10 @@ def adami_extrapolation(xk, yk, x, y, rho, p, u, v, start, index, n_src, k, box,
             b = index[n]
             if b >= n_src:
                 continue
-            dx, dy = separation(xk[j], yk[j], x[b], y[b], box)   # r_kf
-            W = kernel_w(k, dx * dx + dy * dy)
+            x_kb, y_kb = separation(xk[j], yk[j], x[b], y[b], box)   # x_kb = x_k - x_b
+            W = kernel_w(k, x_kb * x_kb + y_kb * y_kb)
             sw += W
-            sp += (p[b] + rho[b] * (bx * dx + by * dy)) * W
+            sp += (p[b] + rho[b] * (bx * x_kb + by * y_kb)) * W
             su += u[b] * W
             sv += v[b] * W
         if sw > 0.0:
@@ -355,14 +355,14 @@ def repulsive_force_mk2009(nf, x, y, xk, yk, start, index, K, beta, h, box):
             a = index[n]
             if a >= nf:
                 continue
-            dx, dy = separation(x[a], y[a], xk[j], yk[j], box)   # x_ak
-            r2 = dx * dx + dy * dy
+            x_ak, y_ak = separation(x[a], y[a], xk[j], yk[j], box)   # x_ak
+            r2 = x_ak * x_ak + y_ak * y_ak
             q = math.sqrt(r2) / h
             if q >= 2.0 or r2 == 0.0:
                 continue
             w = (1.0 + 2.0 * q) * (1.0 - 0.5 * q) ** 4
-            fx[a] += K / beta * dx / r2 * w
-            fy[a] += K / beta * dy / r2 * w
+            fx[a] += K / beta * x_ak / r2 * w
+            fy[a] += K / beta * y_ak / r2 * w
     return fx, fy
 
 
@@ -381,15 +381,15 @@ def pair_force_on_virtual(xk, yk, mk, rho_k, p_k, uk, vk, x, y, m, rho, p, u, v,
             a = index[n]
             if a >= n_src:
                 continue
-            dx, dy = separation(x[a], y[a], xk[j], yk[j], box)   # x_ak
-            r2 = dx * dx + dy * dy
-            wx, wy = grad_w(k, dx, dy)                           # grad_a W_ak
+            x_ak, y_ak = separation(x[a], y[a], xk[j], yk[j], box)   # x_ak
+            r2 = x_ak * x_ak + y_ak * y_ak
+            wx, wy = grad_w(k, x_ak, y_ak)                           # grad_a W_ak
             px, py = pressure_term(mk[j], p[a] / (rho[a] * rho[a]),
                                    p_k[j] / (rho_k[j] * rho_k[j]), wx, wy)
             fpx -= m[a] * px
             fpy -= m[a] * py
             if form != 0:
-                tx, ty = viscous_term(form, mk[j], rho[a], rho_k[j], mu, dx, dy, u[a] - uk[j],
+                tx, ty = viscous_term(form, mk[j], rho[a], rho_k[j], mu, x_ak, y_ak, u[a] - uk[j],
                                       v[a] - vk[j], wx, wy, r2, k.h, c0, alpha, beta)
                 fvx -= m[a] * tx
                 fvy -= m[a] * ty
@@ -403,12 +403,12 @@ def reflect_crossed(cyl: Cylinder, fluid) -> int:
     the image across the (locally flat) surface continues in the fluid.  Counted in the series
     (``cylinder_reflections``): a run with crossings has not kept the fluid out by itself.
     """
-    dx, dy = fluid.x - cyl.xc, fluid.y - cyl.yc
-    r = np.hypot(dx, dy)
+    rx, ry = fluid.x - cyl.xc, fluid.y - cyl.yc
+    r = np.hypot(rx, ry)
     inside = np.nonzero(r < cyl.a)[0]
     if inside.size == 0:
         return 0
-    nx, ny = dx[inside] / r[inside], dy[inside] / r[inside]
+    nx, ny = rx[inside] / r[inside], ry[inside] / r[inside]
     rr = 2.0 * cyl.a - r[inside]
     fluid.x[inside] = cyl.xc + rr * nx
     fluid.y[inside] = cyl.yc + rr * ny

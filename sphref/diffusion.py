@@ -28,11 +28,11 @@ FORMS = ("molteni2009", "antuono2010")
 
 
 @njit(cache=True, inline="always")
-def renormalisation_terms(V_b, drho, dx, dy, wx, wy):
+def renormalisation_terms(V_b, drho, x_ab, y_ab, wx, wy):
     """Summands of L_a = sum_b V_b x_ba (x) grad_a W_ab and of sum_b V_b (rho_b - rho_a)
-    grad_a W_ab (Antuono et al. 2010, eq. 11), ``drho`` = rho_b - rho_a, x_ab = (dx, dy);
-    returned as (L11, L12, L21, L22, s_x, s_y)."""
-    return (-V_b * wx * dx, -V_b * wx * dy, -V_b * wy * dx, -V_b * wy * dy,   # x_ba = -x_ab
+    grad_a W_ab (Antuono et al. 2010, eq. 11), ``drho`` = rho_b - rho_a, ``x_ab, y_ab`` the
+    components of x_ab = x_a - x_b; returned as (L11, L12, L21, L22, s_x, s_y)."""
+    return (-V_b * wx * x_ab, -V_b * wx * y_ab, -V_b * wy * x_ab, -V_b * wy * y_ab,   # x_ba = -x_ab
             V_b * drho * wx, V_b * drho * wy)
 
 
@@ -48,10 +48,10 @@ def renormalised_gradient(L11, L12, L21, L22, sx, sy):
 
 
 @njit(cache=True, inline="always")
-def diffusion_term(m_b, rho_a, rho_b, dx, dy, r2, gx_a, gy_a, gx_b, gy_b, wx, wy):
+def diffusion_term(m_b, rho_a, rho_b, x_ab, y_ab, r2, gx_a, gy_a, gx_b, gy_b, wx, wy):
     """Summand psi_ab . grad_a W_ab V_b of D_a / (delta h c0) (Molteni & Colagrossi 2009, eq. 7),
     psi_ab = 2 (rho_b - rho_a) x_ba / r^2 - (g_a + g_b); g = 0 gives their form, g = <grad
     rho>^L the form of Antuono et al. (2010), eq. (10)."""
-    psi_x = -2.0 * (rho_b - rho_a) * dx / r2 - (gx_a + gx_b)
-    psi_y = -2.0 * (rho_b - rho_a) * dy / r2 - (gy_a + gy_b)
+    psi_x = -2.0 * (rho_b - rho_a) * x_ab / r2 - (gx_a + gx_b)
+    psi_y = -2.0 * (rho_b - rho_a) * y_ab / r2 - (gy_a + gy_b)
     return (psi_x * wx + psi_y * wy) * m_b / rho_b

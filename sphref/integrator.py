@@ -66,8 +66,8 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
         L11 = L12 = L21 = L22 = sx = sy = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy = separation(xa, ya, x[b], y[b], box)            # x_ab
-            r2 = dx * dx + dy * dy
+            x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
+            r2 = x_ab * x_ab + y_ab * y_ab
             if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
                 continue
             w, f = kernel_wf(k, r2)
@@ -77,8 +77,8 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
                 sv += dv
             if n_src is not None:
                 if b < n_src and b != a:
-                    t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], rho[b] - rho_a,
-                                                                       dx, dy, f * dx, f * dy)
+                    t11, t12, t21, t22, tx, ty = renormalisation_terms(
+                        V[b], rho[b] - rho_a, x_ab, y_ab, f * x_ab, f * y_ab)
                     L11 += t11
                     L12 += t12
                     L21 += t21
@@ -126,17 +126,17 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
         c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy = separation(xa, ya, x[b], y[b], box)            # x_ab
-            r2 = dx * dx + dy * dy
+            x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
+            r2 = x_ab * x_ab + y_ab * y_ab
             if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
                 continue
             w, f = kernel_wf(k, r2)
-            wx, wy = f * dx, f * dy                                 # grad_a W_ab, eq. (23)
+            wx, wy = f * x_ab, f * y_ab                                 # grad_a W_ab, eq. (23)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
             px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)           # Eq. (51)
             if viscous is not None:
                 form, mu, c0, alpha, beta, u_visc, v_visc = viscous
-                tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, dx, dy,
+                tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, x_ab, y_ab,
                                       u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
                                       k.h, c0, alpha, beta)
                 fx += px + tx
@@ -147,7 +147,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             if diffusion is not None:
                 _, n_src, gx, gy = diffusion
                 if b < n_src and b != a and r2 != 0.0:
-                    sd += diffusion_term(m[b], rho_a, rho[b], dx, dy, r2, gx[a], gy[a], gx[b],
+                    sd += diffusion_term(m[b], rho_a, rho[b], x_ab, y_ab, r2, gx[a], gy[a], gx[b],
                                          gy[b], wx, wy)
             if shifting is not None:
                 t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
@@ -280,8 +280,8 @@ class Solver:
         Stale: some fluid particle has moved more than skin/2 since the list was built, once the
         walls' own motion is added (a mirror moves with its source and twice its wall's shift).
         """
-        dx, dy = separation_array(fluid.x, fluid.y, hood.x_ref, hood.y_ref, self.box)
-        moved = float(np.sqrt(np.max(dx * dx + dy * dy))) if fluid.n else 0.0
+        sx, sy = separation_array(fluid.x, fluid.y, hood.x_ref, hood.y_ref, self.box)  # shifts
+        moved = float(np.sqrt(np.max(sx * sx + sy * sy))) if fluid.n else 0.0
         if hood.w_ref:
             moved += 2.0 * max(abs(w.position(t) - w0) for w, w0 in zip(self.walls, hood.w_ref))
         if moved > 0.5 * self.skin:

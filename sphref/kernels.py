@@ -287,10 +287,11 @@ def kernel_dwdr(k, r):
 
 
 @njit(cache=True)
-def grad_w(k, dx, dy):
-    """grad_a W_ab = F_ab x_ab for the separation x_ab = (dx, dy); eq. (23) for the Gaussians."""
-    f = kernel_f(k, dx * dx + dy * dy)
-    return f * dx, f * dy
+def grad_w(k, x_ab, y_ab):
+    """grad_a W_ab = F_ab x_ab for the separation x_ab = x_a - x_b (components ``x_ab, y_ab``);
+    eq. (23) for the Gaussians."""
+    f = kernel_f(k, x_ab * x_ab + y_ab * y_ab)
+    return f * x_ab, f * y_ab
 
 
 def evaluate(k: Kernel, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

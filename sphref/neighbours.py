@@ -55,26 +55,26 @@ def periodic_box(x_range=None, y_range=None) -> Box:
 def separation(xa, ya, xb, yb, box):
     """x_ab = x_a - x_b, wrapped to the nearest image in periodic directions (``box`` None: an
     open domain, no wrap)."""
-    dx = xa - xb
-    dy = ya - yb
+    x_ab = xa - xb
+    y_ab = ya - yb
     if box is None:
-        return dx, dy
+        return x_ab, y_ab
     if box.Lx > 0.0:
-        dx -= box.Lx * np.rint(dx / box.Lx)
+        x_ab -= box.Lx * np.rint(x_ab / box.Lx)
     if box.Ly > 0.0:
-        dy -= box.Ly * np.rint(dy / box.Ly)
-    return dx, dy
+        y_ab -= box.Ly * np.rint(y_ab / box.Ly)
+    return x_ab, y_ab
 
 
 def separation_array(xa, ya, xb, yb, box: Box):
     """x_a - x_b for arrays, wrapped to the nearest image in periodic directions."""
-    dx = xa - xb
-    dy = ya - yb
+    x_ab = xa - xb
+    y_ab = ya - yb
     if box.Lx > 0.0:
-        dx = dx - box.Lx * np.rint(dx / box.Lx)
+        x_ab = x_ab - box.Lx * np.rint(x_ab / box.Lx)
     if box.Ly > 0.0:
-        dy = dy - box.Ly * np.rint(dy / box.Ly)
-    return dx, dy
+        y_ab = y_ab - box.Ly * np.rint(y_ab / box.Ly)
+    return x_ab, y_ab
 
 
 @dataclass
@@ -211,8 +211,8 @@ def _scan(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2ma
                 continue
             c = jy * ncx + jx
             for j in range(cell_start[c], cell_start[c + 1]):
-                dx, dy = separation(xq, yq, xs[j], ys[j], box)
-                if dx * dx + dy * dy <= r2max:
+                x_qj, y_qj = separation(xq, yq, xs[j], ys[j], box)
+                if x_qj * x_qj + y_qj * y_qj <= r2max:
                     if pos >= 0:
                         out[pos + n] = order[j]
                     n += 1

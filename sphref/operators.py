@@ -19,9 +19,9 @@ from .neighbours import OPEN, Box, Neighbours, separation
 
 @njit(cache=True, inline="always")
 def _pair(xa, ya, xb, yb, box):
-    """x_ab = (dx, dy) and r_ab^2."""
-    dx, dy = separation(xa, ya, xb, yb, box)
-    return dx, dy, dx * dx + dy * dy
+    """x_ab = x_a - x_b in components ``x_ab, y_ab`` and r_ab^2."""
+    x_ab, y_ab = separation(xa, ya, xb, yb, box)
+    return x_ab, y_ab, x_ab * x_ab + y_ab * y_ab
 
 
 @njit(cache=True, parallel=True)
@@ -49,9 +49,9 @@ def _kernel_sums(xq, yq, x, y, V, start, index, k, box):
         gy = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy, r2 = _pair(xq[a], yq[a], x[b], y[b], box)
+            x_ab, y_ab, r2 = _pair(xq[a], yq[a], x[b], y[b], box)
             w += V[b] * kernel_w(k, r2)
-            wx, wy = grad_w(k, dx, dy)
+            wx, wy = grad_w(k, x_ab, y_ab)
             gx += V[b] * wx
             gy += V[b] * wy
         s0[a] = w
@@ -82,8 +82,8 @@ def _gradient_symmetric(x, y, m, rho, f, start, index, k, box):
         fa = f[a] / (rho[a] * rho[a])
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy, r2 = _pair(x[a], y[a], x[b], y[b], box)
-            wx, wy = grad_w(k, dx, dy)
+            x_ab, y_ab, r2 = _pair(x[a], y[a], x[b], y[b], box)
+            wx, wy = grad_w(k, x_ab, y_ab)
             c = m[b] * (fa + f[b] / (rho[b] * rho[b]))  # Eq. (18)
             gx += c * wx
             gy += c * wy
@@ -105,15 +105,15 @@ def _gradient_difference(x, y, V, f, start, index, k, box, corrected):
         myy = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy, r2 = _pair(x[a], y[a], x[b], y[b], box)
-            wx, wy = grad_w(k, dx, dy)
+            x_ab, y_ab, r2 = _pair(x[a], y[a], x[b], y[b], box)
+            wx, wy = grad_w(k, x_ab, y_ab)
             df = V[b] * (f[b] - f[a])
             gx += df * wx
             gy += df * wy
-            mxx -= V[b] * wx * dx
-            mxy -= V[b] * wx * dy
-            myx -= V[b] * wy * dx
-            myy -= V[b] * wy * dy
+            mxx -= V[b] * wx * x_ab
+            mxy -= V[b] * wx * y_ab
+            myx -= V[b] * wy * x_ab
+            myy -= V[b] * wy * y_ab
         if corrected:
             det = mxx * myy - mxy * myx
             if abs(det) > 1e-12 * (mxx * mxx + myy * myy):
@@ -133,8 +133,8 @@ def _divergence(x, y, m, rho, u, v, start, index, k, box, form):
         s = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy, r2 = _pair(x[a], y[a], x[b], y[b], box)
-            wx, wy = grad_w(k, dx, dy)
+            x_ab, y_ab, r2 = _pair(x[a], y[a], x[b], y[b], box)
+            wx, wy = grad_w(k, x_ab, y_ab)
             if form == 19:
                 s += m[b] * ((u[b] - u[a]) * wx + (v[b] - v[a]) * wy)  # Eq. (19)
             elif form == 20:
@@ -146,7 +146,8 @@ def _divergence(x, y, m, rho, u, v, start, index, k, box, form):
             else:
                 # Eq. (24): (2/h^2) m_b (v_a - v_b).(r_a - r_b) W*_ab, with W* = -(h^2/2) F_ab
                 wstar = -0.5 * k.h * k.h * kernel_f(k, r2)
-                s += 2.0 / (k.h * k.h) * m[b] * ((u[a] - u[b]) * dx + (v[a] - v[b]) * dy) * wstar
+                s += 2.0 / (k.h * k.h) * m[b] * ((u[a] - u[b]) * x_ab
+                                                 + (v[a] - v[b]) * y_ab) * wstar
         if form == 21:
             out[a] = rho[a] * s
         else:
@@ -161,8 +162,8 @@ def _vorticity(x, y, m, rho, u, v, start, index, k, box):
         s = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
-            dx, dy, r2 = _pair(x[a], y[a], x[b], y[b], box)
-            wx, wy = grad_w(k, dx, dy)
+            x_ab, y_ab, r2 = _pair(x[a], y[a], x[b], y[b], box)
+            wx, wy = grad_w(k, x_ab, y_ab)
             # Eq. (26), corrected: (v_a - v_b) x grad_a W_ab, z-component
             s += m[b] * ((u[a] - u[b]) * wy - (v[a] - v[b]) * wx)
         out[a] = s / rho[a]

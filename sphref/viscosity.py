@@ -35,7 +35,7 @@ ETA2 = 0.01  # eta^2 / h^2 that keeps 1/(r^2 + eta^2) finite (Morris et al. 1997
 
 
 @njit(cache=True, inline="always")
-def shear_force_szmidt2014(m_b, rho_a, rho_b, mu_a, mu_b, dx, dy, du, dv, wx, wy, r2):
+def shear_force_szmidt2014(m_b, rho_a, rho_b, mu_a, mu_b, x_ab, y_ab, du, dv, wx, wy, r2):
     """Eq. (46) with eq. (47): the paper's pairwise shear-force approximation.
 
     T_ab^11 = (2/r^2) mu_ab [2 (x_b - x_a)(u_b - u_a)],
@@ -48,27 +48,27 @@ def shear_force_szmidt2014(m_b, rho_a, rho_b, mu_a, mu_b, dx, dy, du, dv, wx, wy
     if r2 <= 0.0:
         return 0.0, 0.0
     c = 2.0 * (mu_a * mu_b / (mu_a + mu_b)) / r2  # Eq. (47)
-    t11 = c * 2.0 * dx * du
-    t12 = c * (dx * dv + dy * du)
-    t22 = c * 2.0 * dy * dv
+    t11 = c * 2.0 * x_ab * du
+    t12 = c * (x_ab * dv + y_ab * du)
+    t22 = c * 2.0 * y_ab * dv
     f = m_b * (1.0 / (rho_a * rho_a) + 1.0 / (rho_b * rho_b))  # Eq. (46)
     return f * (t11 * wx + t12 * wy), f * (t12 * wx + t22 * wy)
 
 
 @njit(cache=True, inline="always")
-def laminar_viscosity_morris1997(m_b, rho_a, rho_b, mu_a, mu_b, dx, dy, du, dv, wx, wy, r2, h):
+def laminar_viscosity_morris1997(m_b, rho_a, rho_b, mu_a, mu_b, x_ab, y_ab, du, dv, wx, wy, r2, h):
     """Morris, Fox & Zhu (1997), eq. (8): laminar viscosity.
 
     dv_a/dt += m_b (mu_a + mu_b) / (rho_a rho_b) (x_ab . grad_a W_ab) / (r^2 + 0.01 h^2) v_ab.
 
     References: J. P. Morris, P. J. Fox, Y. Zhu, J. Comput. Phys. 136 (1997) 214-226.
     """
-    c = m_b * (mu_a + mu_b) / (rho_a * rho_b) * (dx * wx + dy * wy) / (r2 + ETA2 * h * h)
+    c = m_b * (mu_a + mu_b) / (rho_a * rho_b) * (x_ab * wx + y_ab * wy) / (r2 + ETA2 * h * h)
     return c * du, c * dv
 
 
 @njit(cache=True, inline="always")
-def artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, dx, dy, du, dv, wx, wy, r2, h, c0,
+def artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, x_ab, y_ab, du, dv, wx, wy, r2, h, c0,
                                       alpha, beta):
     """Monaghan (1992), eq. (4.1)-(4.2): artificial viscosity.
 
@@ -78,7 +78,7 @@ def artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, dx, dy, du, dv, wx, wy,
 
     References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543-574.
     """
-    vx = du * dx + dv * dy
+    vx = du * x_ab + dv * y_ab
     if vx >= 0.0:
         return 0.0, 0.0
     mu_ab = h * vx / (r2 + ETA2 * h * h)
@@ -87,17 +87,17 @@ def artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, dx, dy, du, dv, wx, wy,
 
 
 @njit(cache=True, inline="always")
-def viscous_term(form, m_b, rho_a, rho_b, mu, dx, dy, du, dv, wx, wy, r2, h, c0, alpha, beta):
+def viscous_term(form, m_b, rho_a, rho_b, mu, x_ab, y_ab, du, dv, wx, wy, r2, h, c0, alpha, beta):
     """The summand of the selected viscous form (uniform viscosity mu_a = mu_b = mu)."""
     if form == SZMIDT2014:
-        return shear_force_szmidt2014(m_b, rho_a, rho_b, mu, mu, dx, dy, du, dv, wx, wy, r2)
+        return shear_force_szmidt2014(m_b, rho_a, rho_b, mu, mu, x_ab, y_ab, du, dv, wx, wy, r2)
     if form == SZMIDT2014_RESCALED:
-        ax, ay = shear_force_szmidt2014(m_b, rho_a, rho_b, mu, mu, dx, dy, du, dv, wx, wy, r2)
+        ax, ay = shear_force_szmidt2014(m_b, rho_a, rho_b, mu, mu, x_ab, y_ab, du, dv, wx, wy, r2)
         return 0.8 * ax, 0.8 * ay
     if form == MORRIS1997:
-        return laminar_viscosity_morris1997(m_b, rho_a, rho_b, mu, mu, dx, dy, du, dv, wx, wy,
+        return laminar_viscosity_morris1997(m_b, rho_a, rho_b, mu, mu, x_ab, y_ab, du, dv, wx, wy,
                                             r2, h)
-    return artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, dx, dy, du, dv, wx, wy, r2, h,
+    return artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, x_ab, y_ab, du, dv, wx, wy, r2, h,
                                              c0, alpha, beta)
 
 
