@@ -336,7 +336,7 @@ METHODS = ("none", *BOUNDARIES)
 
 
 def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float, kernel,
-                  layers: int = 0, pressure: str = "surface", sampling: str = "mls",
+                  layers: int | None = None, pressure: str = "surface", sampling: str = "mls",
                   mk_strength: float = 0.01, viscous: bool = False) -> C.Cylinder:
     """The geometry of a cylinder for ``method`` (:func:`sphref.cylinder.make_cylinder`)."""
     if method not in BOUNDARIES:

@@ -21,7 +21,7 @@ Methods (setting ``cylinder``):
 Choices the paper leaves open (NOTES.md; documented in docs/choices.md):
 
 * Layers: ``cylinder_layers`` rings of virtual particles at radii a - (l + 1/2) dx,
-  l = 0 .. layers - 1 (0 = enough rings to fill one support radius), each ring with
+  l = 0 .. layers - 1 (auto: enough rings to fill one support radius), each ring with
   round(2 pi r_l / dx) particles of volume V_k = V = dx^2 (the paper: V_k = V = const).
 * The unknowns of eq. (31): one normal velocity c_j per boundary point j (N_s = round(2 pi a /
   dx) points on r = a); a virtual particle at angle theta_k takes the value interpolated
@@ -130,7 +130,7 @@ class Cylinder:
 
 
 def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float, kernel,
-                  layers: int = 0, pressure: str = "surface", sampling: str = "mls",
+                  layers: int | None = None, pressure: str = "surface", sampling: str = "mls",
                   mk_strength: float = 0.01, viscous: bool = False, layout: str = "rings",
                   matrix: bool = False) -> Cylinder:
     """Boundary points, virtual (``layout="rings"``) or boundary (``"surface"``) particles and,
@@ -149,7 +149,7 @@ def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float,
         tk = 2.0 * math.pi * np.arange(nb) / nb
         radii = np.full(nb, a)
     else:
-        if layers == 0:
+        if layers is None:     # enough rings to fill one support
             layers = int(math.ceil(kernel.support / dx))
         rings = [a - (l + 0.5) * dx for l in range(layers) if a - (l + 0.5) * dx > 0.0]
         counts = [max(1, int(round(2.0 * math.pi * r / dx))) for r in rings]

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from .particles import Fluid
-from .scene import lattice_mass
+from .scene import AUTO, lattice_mass
 
 
 def ring_radii(a: float, dx: float, n_rings: int):
@@ -57,7 +57,8 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None,
             f"must lie inside the water, x in "
             f"[{fluid.x.min() + reach:.4g}, {fluid.x.max() - reach:.4g}] m and y in "
             f"[{fluid.y.min() + reach:.4g}, {fluid.y.max() - reach:.4g}] m for its centre")
-    cyl = make_cylinder(method, xc, yc, d, dx, kernel, s["cylinder_layers"],
+    layers = None if s["cylinder_layers"] == AUTO else s["cylinder_layers"]
+    cyl = make_cylinder(method, xc, yc, d, dx, kernel, layers,
                         s["cylinder_pressure"], s["cylinder_sampling"], s["cylinder_mk_strength"],
                         viscous=s["viscosity"] != "none")
     gap = cyl.signed_distance(fluid.x, fluid.y)

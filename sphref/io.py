@@ -152,11 +152,16 @@ def read_checkpoint(path: Path) -> tuple[Fluid, dict]:
 # study row's hash) while they hold it, so that a stored run still resumes and a stored study
 # row is still found.  A new setting whose default keeps the old bits is added here.
 LATER_SETTINGS = {"kernel_eval": "exact"}
+# Settings spelt 0 for "automatic" before they took "auto" (sphref.scene.Param.auto): their
+# identity keeps the old spelling, so runs and study rows stored then are still found.
+AUTO_WAS = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers": 0,
+            "d_over_dx": 0, "t_end": 0.0}
 
 
 def identity(params: dict) -> dict:
-    """The settings that identify a run: ``params`` less the LATER_SETTINGS at their old value."""
-    return {k: v for k, v in params.items()
+    """The settings that identify a run: ``params`` less the LATER_SETTINGS at their old value,
+    with ``auto`` spelt as it was stored before (AUTO_WAS)."""
+    return {k: (AUTO_WAS[k] if v == "auto" and k in AUTO_WAS else v) for k, v in params.items()
             if not (k in LATER_SETTINGS and v == LATER_SETTINGS[k])}
 
 

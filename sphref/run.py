@@ -19,6 +19,7 @@ from .integrator import Solver
 from .particles import Fluid
 from .rundir import RunDirectory
 from .scheme import Reinit
+from .scene import AUTO
 from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
@@ -77,7 +78,7 @@ def resolved_values(scene, solver: Solver) -> dict:
     limits = stability_limits(h, scene.c0, scene.u_max, solver.scheme.body_magnitude,
                               solver.scheme.nu, s["cfl"])
     return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
-            "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] > 0 else "automatic",
+            "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] != AUTO else "automatic",
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
             "active_terms": solver.scheme.terms(),
             **({"cylinder_centre_m": [scene.cylinder.xc, scene.cylinder.yc],
@@ -103,14 +104,14 @@ class Runner:
         self.dir = RunDirectory(run_dir, self.params_hash) if run_dir else None
         self.run_dir = self.dir.path if self.dir is not None else None
         s = scene.params
-        self.fixed_dt = float(s["dt"])
+        self.fixed_dt = 0.0 if s["dt"] == AUTO else float(s["dt"])   # 0: the automatic dt
         self.cfl = float(s["cfl"])
         self.band = float(s["density_band"])
         self.reorder_every = int(s["reorder_every"])
         self.output_dt = float(s["output_dt"])
         self.series_dt = float(s["series_dt"])
-        self.threads = int(s["threads"]) or (1 if scene.fluid.n < PARALLEL_FROM else
-                                              numba.config.NUMBA_NUM_THREADS)
+        self.threads = int(s["threads"]) if s["threads"] != AUTO else \
+            (1 if scene.fluid.n < PARALLEL_FROM else numba.config.NUMBA_NUM_THREADS)
         if self.fixed_dt > 0.0:
             sch = self.solver.scheme
             limits = stability_limits(scene.kernel.h, scene.c0, scene.u_max, sch.body_magnitude,

@@ -30,8 +30,13 @@ class Param:
     lo: float | None = None
     hi: float | None = None
     choices: tuple | None = None
+    auto: type | None = None   # the setting may be "auto" (its default), else a number of this type
 
     def allowed(self) -> str:
+        if self.auto is not None:
+            lo = "-inf" if self.lo is None else f"{self.lo:g}"
+            hi = "inf" if self.hi is None else f"{self.hi:g}"
+            return f"auto, or {lo} < {self.name} <= {hi}"
         if self.choices:
             return "one of " + ", ".join(map(str, self.choices))
         if isinstance(self.default, bool):
@@ -41,8 +46,23 @@ class Param:
         return f"{lo} <= {self.name} <= {hi}"
 
     def coerce(self, value):
-        """Convert ``value`` (a string from the CLI, or a TOML value) and check it."""
-        d = self.default
+        """Convert ``value`` (a string from the CLI, or a TOML value) and check it.
+
+        A setting with ``auto`` takes ``"auto"``; 0, its spelling before version 2 (run
+        directories and study tables written then), reads as ``"auto"`` too.
+        """
+        if self.auto is not None:
+            if isinstance(value, str) and value.strip().lower() == AUTO:
+                return AUTO
+            if not isinstance(value, bool) and isinstance(value, (int, float)) and value == 0:
+                return AUTO
+            if isinstance(value, str):
+                try:
+                    if float(value) == 0.0:
+                        return AUTO
+                except ValueError:
+                    pass
+        d = self.auto(0) if self.auto is not None else self.default
         if isinstance(value, bool) and not isinstance(d, bool):
             raise ValueError(f"setting {self.name}={value!r} is a boolean; allowed: "
                              f"{self.allowed()} [{self.unit}]")
@@ -72,8 +92,9 @@ class Param:
             else:
                 value = str(value)
         except (TypeError, ValueError):
+            what = f"{type(d).__name__} or auto" if self.auto is not None else type(d).__name__
             raise ValueError(f"setting {self.name}={value!r} is not a valid "
-                             f"{type(d).__name__}; allowed: {self.allowed()} [{self.unit}]") from None
+                             f"{what}; allowed: {self.allowed()} [{self.unit}]") from None
         if self.choices and value not in self.choices:
             raise ValueError(f"setting {self.name}={value!r} is not allowed; allowed: {self.allowed()}")
         if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -83,6 +104,8 @@ class Param:
                                  f"{self.allowed()} [{self.unit}]")
         return value
 
+
+AUTO = "auto"   # a setting derived from the others (Param.auto); never 0 for "automatic"
 
 DENSITY_FILTERS = ("auto", "reinit", "none", "molteni2009", "antuono2010")
 
@@ -104,13 +127,16 @@ SOLVER_PARAMS = (
                                                "morris1997", "monaghan1992")),
     Param("mu", 1.0e-3, "Pa s", "dynamic viscosity (water: 1.0e-3) when viscosity is not none",
           0.0, 1e6),
-    Param("alpha", 0.0, "-", "Monaghan (1992) alpha; 0 matches mu: alpha = 8 nu / (h c0)", 0.0, 1e6),
+    Param("alpha", AUTO, "-", "Monaghan (1992) alpha; auto matches mu: alpha = 8 nu / (h c0)",
+          0.0, 1e6, auto=float),
     Param("beta", 0.0, "-", "Monaghan (1992) beta", 0.0, 1e6),
     Param("sound_speed", "rule", "-",
           "rule: c0 = 10 max(sqrt(g H), U_max) (default); paper: P0 = 1e3 Pa, c0 = 2.65 m/s",
           choices=("rule", "paper")),
-    Param("c0", 0.0, "m/s", "explicit sound speed; 0 takes it from sound_speed", 0.0, 1e4),
-    Param("dt", 0.0, "s", "fixed time step (the paper: 2e-4); 0 = automatic", 0.0, 1.0),
+    Param("c0", AUTO, "m/s", "explicit sound speed; auto takes it from sound_speed", 0.0, 1e4,
+          auto=float),
+    Param("dt", AUTO, "s", "fixed time step (the paper: 2e-4); auto: the stability limits",
+          0.0, 1.0, auto=float),
     Param("force_dt", False, "-", "accept a fixed dt that breaks a stability limit"),
     Param("cfl", 0.25, "-", "acoustic Courant number of the automatic dt", 0.01, 1.0),
     Param("xsph_eps", 0.5, "-", "XSPH coefficient of eq. (52); 0.5 is the paper's form, 0 is off",
@@ -141,8 +167,9 @@ SOLVER_PARAMS = (
     Param("density_band", 0.2, "-", "the run stops when |rho/rho0 - 1| exceeds this", 1e-4, 1.0),
     Param("reorder_every", 50, "steps", "re-sort particles by cell for memory locality; 0 = never",
           0, 100000),
-    Param("threads", 0, "-", "numba threads; 0 = automatic: one below 20 000 fluid particles "
-          "(a parallel region costs more than it saves there), all cores above", 0, 1024),
+    Param("threads", AUTO, "-", "numba threads; auto: one below 20 000 fluid particles "
+          "(a parallel region costs more than it saves there), all cores above", 0, 1024,
+          auto=int),
     Param("output_dt", 0.1, "s", "interval of snapshots (npz, VTK) and checkpoints", 1e-6, 1e6),
     Param("series_dt", 0.005, "s", "interval of rows in series.csv", 1e-7, 1e6),
 )
@@ -170,8 +197,8 @@ CYLINDER_PARAMS = (
     Param("cylinder_y", 0.0, "m", "y of the cylinder's centre", -1e4, 1e4),
     Param("cylinder_d", 0.0, "m", "cylinder diameter D (at least 4 dx when cylinder is not none)",
           0.0, 1e4),
-    Param("cylinder_layers", 0, "-", "rings of virtual particles; 0 = enough to fill one support",
-          0, 100),
+    Param("cylinder_layers", AUTO, "-", "rings of virtual particles; auto: enough to fill one "
+          "support", 0, 100, auto=int),
     Param("cylinder_pressure", "surface", "-",
           "pressure of the virtual particles (eq31, marrone2011): surface (sampled, carried "
           "along b), adami (Adami et al. 2012 extrapolation) or balance (the mirror point's "

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .diffusion import FORMS as DIFFUSION_FORMS
-from .scene import CYLINDER_PARAMS, SOLVER_DEFAULTS, resolve_filters
+from .scene import AUTO, CYLINDER_PARAMS, SOLVER_DEFAULTS, resolve_filters
 from .viscosity import FORMS, monaghan_alpha
 
 
@@ -180,7 +180,8 @@ def scheme_of(scene) -> Scheme:
     if FORMS[s["viscosity"]] != FORMS["none"]:
         mu = float(s["mu"])
         viscous = Viscous(s["viscosity"], FORMS[s["viscosity"]], mu,
-                          float(s["alpha"]) or monaghan_alpha(mu / rho0, k.h, c0),
+                          monaghan_alpha(mu / rho0, k.h, c0) if s["alpha"] == AUTO
+                          else float(s["alpha"]),
                           float(s["beta"]), rho0)
     has_cylinder = scene.cylinder is not None
     density_filter, shifting = resolve_filters(s, has_cylinder)

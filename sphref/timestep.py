@@ -22,15 +22,16 @@ PAPER_P0 = 1.0e3  # [Pa], section 6
 
 def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, gravity: float,
                         depth: float, u_max: float) -> tuple[float, float]:
-    """(c0, P0) from the settings: an explicit c0, the paper's preset (Eq. (7)) or the rule."""
-    if c0 > 0.0:
+    """(c0, P0) from the settings: an explicit c0 (``c0 = auto``: not given), the paper's
+    preset (Eq. (7)) or the rule."""
+    if c0 != "auto":
         return c0, reference_pressure(c0, rho0, gamma)
     if setting == "paper":
         return sound_speed(PAPER_P0, rho0, gamma), PAPER_P0  # Eq. (7)
     if setting == "rule":
         c = 10.0 * max(math.sqrt(gravity * depth), u_max)
         if c <= 0.0:
-            raise ValueError(f"settings sound_speed=rule, c0=0, gravity={gravity:g}: the rule "
+            raise ValueError(f"settings sound_speed=rule, c0=auto, gravity={gravity:g}: the rule "
                              f"c0 = 10 max(sqrt(g H), U_max) gives 0 (depth {depth:g} m, flow "
                              f"speed {u_max:g} m/s); give c0 > 0")
         return c, reference_pressure(c, rho0, gamma)
@@ -53,4 +54,4 @@ def check_fixed_dt(dt: float, limits: dict, force: bool) -> None:
     if broken and not force:
         names = ", ".join(f"{k} limit {v:.3g} s" for k, v in broken.items())
         raise ValueError(f"setting dt={dt:g} s breaks the {names}; choose dt <= "
-                         f"{min(limits.values()):.3g} s, dt=0 (automatic) or force_dt=true")
+                         f"{min(limits.values()):.3g} s, dt=auto or force_dt=true")

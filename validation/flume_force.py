@@ -57,7 +57,8 @@ def compare(run: Path) -> tuple[dict, pd.DataFrame]:
     fs, ts = peak("cylinder_fx_sampled")
     fe, te = peak("estimate")
     rms = lambda col: float(np.sqrt(np.mean((w[col] - w["estimate"]) ** 2)))   # noqa: E731
-    n = params.get("d_over_dx") or round(params["cylinder_d"] / params["dx"])
+    n = params.get("d_over_dx", "auto")
+    n = round(params["cylinder_d"] / params["dx"]) if n in ("auto", 0) else n
     row = {"run": run.name, "D/dx": n, "t_end [s]": float(s["t"].max()),
            "pair peak [N/m]": fp, "pair peak at [s]": tp, "sampled peak [N/m]": fs,
            "sampled peak at [s]": ts, "estimate peak [N/m]": fe, "estimate peak at [s]": te,

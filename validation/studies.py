@@ -222,7 +222,7 @@ def study_preset(quick: bool, out: Path) -> dict:
               "density_band": 0.5}
         scene, ser, _, wall, err, res = run_flume(ov)
         row = {"preset": preset, "c0_m_s": scene.c0, "P0_Pa": scene.P0,
-               "dt_s": scene.params["dt"] or "automatic", "wall_s": wall, "failure": err or "",
+               "dt_s": "automatic" if scene.params["dt"] == "auto" else scene.params["dt"], "wall_s": wall, "failure": err or "",
                "rho_max_over_rho0_t0": float(scene.fluid.rho.max() / scene.params["rho0"])}
         if ser is not None:
             row.update(t_reached_s=float(ser["t"].max()),

@@ -15,7 +15,7 @@ def _channel(name, *, width, n_across, periodic_cells, t_end, s, body_x, lid_spe
     from ..neighbours import periodic_box
     dx = width / n_across
     length = periodic_cells * dx
-    if u_max <= 0.0 and s["sound_speed"] == "rule" and s["c0"] <= 0.0:
+    if u_max <= 0.0 and s["sound_speed"] == "rule" and s["c0"] == "auto":
         drive = "body_force" if name == "poiseuille" else "lid_speed"
         raise ValueError(f"setting {drive}=0 drives no flow, and sound_speed=rule takes c0 from "
                          f"the flow speed: give {drive} > 0, or c0")

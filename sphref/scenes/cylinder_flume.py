@@ -7,7 +7,8 @@ from ..fill import place_cylinder
 from ..gauges import GAUGES, highest_particle_gauge, volume_gauge
 from ..momentum import body_force
 from ..particles import Fluid
-from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
+from ..scene import AUTO, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, \
+    scene
 from ..walls import SLIPS, Wall
 from .common import resting_water, scene_kernel
 
@@ -16,8 +17,8 @@ from .common import resting_water, scene_kernel
     Param("depth", 0.3, "m", "still-water depth d", 0.02, 10.0),
     Param("length", 3.0, "m", "basin length from the generator plate to the far wall", 0.2, 100.0),
     Param("dx", 0.0125, "m", "particle spacing (make run: 0.0125 m, D/dx = 8)", 1e-4, 0.1),
-    Param("d_over_dx", 0, "-", "resolution D/dx; sets dx = cylinder_d / d_over_dx (0 = use dx)",
-          0, 1000),
+    Param("d_over_dx", AUTO, "-", "resolution D/dx; sets dx = cylinder_d / d_over_dx (auto: "
+          "dx as given)", 0, 1000, auto=int),
     Param("generator", "half", "-", "piston program: half (Fig. 5a) or finite (Fig. 5b) pulse",
           choices=("half", "finite")),
     Param("A_m", 0.2, "m/s", "velocity amplitude A_m of eq. (48)", 0.0, 10.0),
@@ -76,7 +77,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     gauges, read as ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
     """
     from ..generator import Piston, piston_wall
-    if d_over_dx:
+    if d_over_dx != AUTO:
         dx = cylinder_d / d_over_dx
     if preset == "paper":
         s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
@@ -85,8 +86,8 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
             s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
     piston = Piston(generator, A_m, eta, n, t_d)
     u_max = max(piston.max_speed(), A_m)
-    size = f"depth={depth:g}, length={length:g}, " + (f"d_over_dx={d_over_dx:g}" if d_over_dx
-                                                       else f"dx={dx:g}")
+    size = f"depth={depth:g}, length={length:g}, " + \
+        (f"d_over_dx={d_over_dx:g}" if d_over_dx != AUTO else f"dx={dx:g}")
     fluid, c0, P0 = resting_water((0.0, length), (0.0, depth), depth, dx, s, depth, u_max, size)
     walls = [piston_wall(piston, 0.0, piston_slip), Wall.fixed("right", 0, length, -1, wall_slip),
              Wall.fixed("bottom", 1, 0.0, +1, wall_slip)]

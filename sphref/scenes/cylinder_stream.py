@@ -6,7 +6,8 @@ import numpy as np
 from ..fill import place_cylinder
 from ..momentum import StreamRamp
 from ..particles import Fluid
-from ..scene import CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, scene
+from ..scene import AUTO, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, \
+    scene
 from ..walls import Wall
 from .common import scene_kernel, uniform_water
 
@@ -29,8 +30,8 @@ from .common import scene_kernel, uniform_water
     Param("domain_over_d", 8.0, "-", "channel height H and periodic length, in diameters", 3.0, 100.0),
     Param("f0", 1.0, "m/s^2", "final body force f0 along x", 1e-6, 1e3),
     Param("gravity", 0.0, "m/s^2", "no gravity: the stream is driven along x", 0.0, 0.0),
-    Param("t_end", 0.0, "s", "end of the run; 0 = when the stream has travelled half a radius",
-          0.0, 1e5),
+    Param("t_end", AUTO, "s", "end of the run; auto: when the stream has travelled half a radius",
+          0.0, 1e5, auto=float),
     Param("series_dt", 0.002, "s", "interval of rows in series.csv", 1e-7, 1e6),
     Param("output_dt", 0.05, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
 )
@@ -51,7 +52,7 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
     H = domain_over_d * D
     stream = StreamRamp(f0, 0.5 * D)
     t_half = stream.time_at(0.25 * D)   # the stream has travelled half a radius
-    t_end = t_end or t_half
+    t_end = t_half if t_end == AUTO else t_end
     u_max = stream.U(max(t_end, t_half))  # the sound speed does not depend on a short t_end
     fluid, c0, P0 = uniform_water((0.0, H), (0.0, H), dx, s, u_max,
                                   f"d_over_dx={d_over_dx:g}, domain_over_d={domain_over_d:g}")
