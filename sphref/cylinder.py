@@ -18,7 +18,7 @@ Methods (setting ``cylinder``):
   push fluid particles away with the force of Monaghan & Kajtar (2009), eq. (3.1); they take no
   part in the SPH sums.
 
-Choices the paper leaves open (NOTES.md; documented in docs/choices.md):
+Choices the paper leaves open (docs/choices.md):
 
 * Layers: ``cylinder_layers`` rings of virtual particles at radii a - (l + 1/2) dx,
   l = 0 .. layers - 1 (auto: enough rings to fill one support radius), each ring with

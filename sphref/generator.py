@@ -11,7 +11,7 @@ displacement has a closed form: with e_n(tau) = sum_{j<=n} tau^j / j!,
 
 (d/dtau of the bracket is 1 - e_n(tau) exp(-tau); it vanishes at tau = 0).
 
-The programs of Fig. 5 are described only in words (NOTES.md); both are superpositions of
+The programs of Fig. 5 are described only in words (docs/choices.md); both are superpositions of
 time-shifted copies of eq. (48), V(t) = v_g(t) for t >= 0 and 0 before:
 
 * ``half``   (Fig. 5a): V(t) - V(t - t_d): the velocity rises, holds about A_m for t_d, and

@@ -1,6 +1,6 @@
 """Sound speed and time step.
 
-Sound speed (NOTES.md): the paper's preset P0 = 1e3 Pa, rho0 = 1e3 kg/m^3 gives
+Sound speed (docs/choices.md): the paper's preset P0 = 1e3 Pa, rho0 = 1e3 kg/m^3 gives
 c0 = sqrt(gamma P0 / rho0) = 2.65 m/s (eq. 7); the default is the weakly-compressible rule
 c0 = 10 max(sqrt(g H), U_max) (Monaghan 1994), which keeps density variations near 1 %.
 

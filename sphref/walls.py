@@ -6,7 +6,7 @@ component, no-slip both components (v_g = 2 v_wall - v in each reversed componen
 processed in order and each also reflects the ghosts of the walls before it, so a corner of two
 perpendicular walls gets its doubly reflected particles (Fig. 1, corners by double reflection).
 
-The pressure a mirror carries under gravity is open in the paper (NOTES.md):
+The pressure a mirror carries under gravity is open in the paper (docs/choices.md):
 
 * ``mirror_pressure="hydrostatic"`` (default): p_g = p_src + rho_src b . (x_g - x_src), the
   source's pressure carried to the mirror's position along the hydrostatic gradient, so that a

@@ -15,7 +15,7 @@ def xsph_term(m_a, rho_a, rho_b, u_a, v_a, u_b, v_b, w):
     -----
     Eq. (52) as printed has no coefficient: it is this form with eps = 0.5 (the default), the
     usual XSPH of Monaghan (1992) with the mean density (rho_a + rho_b)/2 and equal masses.
-    ``eps`` is a setting (NOTES.md).
+    ``eps`` is a setting (docs/choices.md).
     """
     c = m_a / (rho_a + rho_b) * w  # Eq. (52)
     return c * (u_b - u_a), c * (v_b - v_a)

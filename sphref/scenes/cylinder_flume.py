@@ -65,7 +65,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
                    t_end, **s) -> Scene:
     """The paper's experiment (Fig. 4): a basin with a piston generator and a cylinder near the bottom.
 
-    The dimensions are a laboratory flume's (the paper gives none; NOTES.md): water depth
+    The dimensions are a laboratory flume's (the paper gives none; docs/choices.md): water depth
     0.3 m, basin 3 m from the plate at rest to the far wall, a cylinder of D = 0.1 m with its
     centre 1.5 m from the plate and a gap of 0.05 m (D/2) to the bottom, so its top is at
     0.15 m, half the depth.  The generator is the piston of eq. (48) (``sphref.generator``):
