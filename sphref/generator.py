@@ -114,4 +114,4 @@ def piston_wall(piston: Piston, x0: float = 0.0, slip: str = "free"):
     """The generator plate as a moving vertical mirror wall x = x0 + x_g(t) with the fluid on its right."""
     from .walls import Wall
     return Wall("piston", 0, lambda t: x0 + float(piston.displacement(t)), +1, slip,
-                velocity=_scalar(piston.velocity), kind=2)
+                velocity=_scalar(piston.velocity))

@@ -1,18 +1,9 @@
-"""Particle data: flat NumPy arrays grouped in small dataclasses, and the particle kinds."""
+"""Particle data: flat NumPy arrays grouped in small dataclasses."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from enum import IntEnum
 
 import numpy as np
-
-
-class Kind(IntEnum):
-    """What a particle is; travels as int8 in the arrays."""
-
-    FLUID = 0
-    WALL_MIRROR = 1     # mirror of a fluid particle across a fixed straight wall (Fig. 1)
-    PISTON_MIRROR = 2   # mirror across a moving wall
 
 
 @dataclass
@@ -73,7 +64,6 @@ class Ghosts:
     sy: np.ndarray
     cx: np.ndarray
     cy: np.ndarray
-    kind: np.ndarray
     chain: np.ndarray  # (n, 2): the walls (indices) that reflect the source, in order; -1 none
     groups: tuple = ()  # ((first, second, indices), ...): the ghosts of each wall chain
 
@@ -84,8 +74,7 @@ class Ghosts:
     @classmethod
     def empty(cls) -> "Ghosts":
         z = np.empty(0)
-        return cls(z, z, np.empty(0, np.int64), z, z, z, z, np.empty(0, np.int8),
-                   np.empty((0, 2), np.int64))
+        return cls(z, z, np.empty(0, np.int64), z, z, z, z, np.empty((0, 2), np.int64))
 
     def map_vector(self, fu: np.ndarray, fv: np.ndarray):
         """The ghosts' copy of a fluid vector field (velocity, corrected velocity)."""

@@ -23,7 +23,7 @@ from typing import Callable
 import numpy as np
 
 from .eos import local_sound_speed, tait_density
-from .particles import Fluid, Ghosts, Kind
+from .particles import Fluid, Ghosts
 
 MIRROR_PRESSURES = ("hydrostatic", "copy")
 SLIPS = ("free", "no")
@@ -49,7 +49,6 @@ class Wall:
     slip: str = "free"
     velocity: Callable[[float], float] = _const(0.0)
     tangential: Callable[[float], float] = _const(0.0)
-    kind: int = int(Kind.WALL_MIRROR)
 
     @classmethod
     def fixed(cls, name: str, axis: int, at: float, side: int, slip: str = "free") -> "Wall":
@@ -93,7 +92,7 @@ def place_ghosts(g: Ghosts, fluid: Fluid, walls, t: float) -> Ghosts:
             if wi >= 0:
                 parts = list(_reflect(walls[wi], t, *parts))
         x[sel], y[sel], sx[sel], sy[sel], ox[sel], oy[sel] = parts
-    return Ghosts(x, y, g.src, sx, sy, ox, oy, g.kind, g.chain, groups)
+    return Ghosts(x, y, g.src, sx, sy, ox, oy, g.chain, groups)
 
 
 def chain_groups(chain: np.ndarray) -> tuple:
@@ -117,7 +116,6 @@ def make_ghosts(fluid: Fluid, walls, t: float, support: float) -> Ghosts:
     cand_x, cand_y = fluid.x, fluid.y            # candidates: the fluid, then the ghosts so far
     src = np.arange(n, dtype=np.int64)
     chain = np.full((n, 2), -1, dtype=np.int64)
-    kind = np.zeros(n, np.int8)
     for wi, wall in enumerate(walls):
         d = wall.signed_distance(cand_x, cand_y, t)
         near = np.nonzero((d >= 0.0) & (d < support) & (chain[:, 1] < 0))[0]
@@ -133,9 +131,8 @@ def make_ghosts(fluid: Fluid, walls, t: float, support: float) -> Ghosts:
         cand_y = np.concatenate([cand_y, gy])
         src = np.concatenate([src, src[near]])
         chain = np.concatenate([chain, new_chain])
-        kind = np.concatenate([kind, np.full(near.size, wall.kind, np.int8)])
     g = Ghosts.empty()
-    g = Ghosts(g.x, g.y, src[n:], g.sx, g.sy, g.cx, g.cy, kind[n:], chain[n:])
+    g = Ghosts(g.x, g.y, src[n:], g.sx, g.sy, g.cx, g.cy, chain[n:])
     return place_ghosts(g, fluid, walls, t)
 
 
