@@ -18,6 +18,8 @@ from .cylinder import PRESSURES as CYLINDER_PRESSURES, SAMPLINGS as CYLINDER_SAM
 from .kernels import KERNEL_EVALS, KERNEL_IDS, Kernel
 from .neighbours import OPEN, Box
 from .particles import Fluid
+from .diffusion import FORMS as DIFFUSION_FORMS
+from .viscosity import FORMS as VISCOUS_FORMS
 from .walls import MIRROR_PRESSURES, WALL_CROSSINGS
 
 
@@ -107,7 +109,12 @@ class Param:
 
 AUTO = "auto"   # a setting derived from the others (Param.auto); never 0 for "automatic"
 
-DENSITY_FILTERS = ("auto", "reinit", "none", "molteni2009", "antuono2010")
+# The option menus, each declared once (a scene that narrows one takes a subset of it).
+VISCOSITIES = tuple(VISCOUS_FORMS)                         # sphref.viscosity
+DENSITY_FILTERS = ("auto", "reinit", "none", *DIFFUSION_FORMS)   # eq. (53) or sphref.diffusion
+SHIFTINGS = ("auto", "none", "lind2012")                  # sphref.shifting
+SHIFTING_REGIONS = ("fluid", "cylinder")
+CYLINDER_FILLS = ("rings", "packed", "lattice")           # sphref.fill
 
 # Settings every scene accepts (its own defaults may differ: Scene functions pass them on).
 SOLVER_PARAMS = (
@@ -123,8 +130,7 @@ SOLVER_PARAMS = (
     Param("gravity", 9.81, "m/s^2", "gravitational acceleration g, b = (0, -g)", 0.0, 100.0),
     Param("viscosity", "none", "-",
           "viscous force: none, szmidt2014 (the paper, eqs. 46-47), szmidt2014_rescaled (x 4/5), "
-          "morris1997, monaghan1992", choices=("none", "szmidt2014", "szmidt2014_rescaled",
-                                               "morris1997", "monaghan1992")),
+          "morris1997, monaghan1992", choices=VISCOSITIES),
     Param("mu", 1.0e-3, "Pa s", "dynamic viscosity (water: 1.0e-3) when viscosity is not none",
           0.0, 1e6),
     Param("alpha", AUTO, "-", "Monaghan (1992) alpha; auto matches mu: alpha = 8 nu / (h c0)",
@@ -153,11 +159,11 @@ SOLVER_PARAMS = (
     Param("delta", 0.1, "-", "delta of the density diffusion, D = delta h c0 sum ...", 0.0, 1.0),
     Param("shifting", "auto", "-", "particle shifting after each step: none, lind2012 (Lind et "
           "al. 2012, with Taylor-corrected u, v, rho); auto = lind2012 with a cylinder, none "
-          "without", choices=("auto", "none", "lind2012")),
+          "without", choices=SHIFTINGS),
     Param("shifting_a", 6.0, "-", "Lind et al. (2012) coefficient A of D = A h |u|max dt", 0.0, 100.0),
     Param("shifting_region", "cylinder", "-", "shifted particles: cylinder (within 8 dx of the "
           "cylinder's surface) or fluid (everywhere away from a free surface)",
-          choices=("fluid", "cylinder")),
+          choices=SHIFTING_REGIONS),
     Param("mirror_pressure", "hydrostatic", "-",
           "pressure of wall mirrors: hydrostatic (default) or copy (the paper's words)",
           choices=MIRROR_PRESSURES),
@@ -211,7 +217,7 @@ CYLINDER_PARAMS = (
           "fluid near the cylinder at t = 0: rings (concentric rings at a + (l + 1/2) dx, the "
           "image of the virtual rings), packed (the rings and their seam with the lattice "
           "relaxed by particle shifting: fill.pack_near_cylinder) or lattice (the square "
-          "lattice cut at the clearance)", choices=("rings", "packed", "lattice")),
+          "lattice cut at the clearance)", choices=CYLINDER_FILLS),
     Param("cylinder_clearance", 0.5, "-",
           "cylinder_fill=lattice: lattice fluid closer to the surface than this many dx is "
           "removed at t = 0", 0.0, 2.0),

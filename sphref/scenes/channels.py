@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..particles import Fluid
-from ..scene import Param, Scene, scene
+from ..scene import VISCOSITIES, Param, Scene, scene
 from ..walls import Wall
 from .common import scene_kernel, uniform_water
 
@@ -43,7 +43,7 @@ CHANNEL_PARAMS = (
     Param("n_across", 40, "-", "particles across the channel (dx = L / n_across)", 4, 2000),
     Param("periodic_cells", 12, "-", "periodic length in x, in particle spacings", 9, 10000),
     Param("viscosity", "morris1997", "-", "viscous force (see `sphref scenes`, solver settings)",
-          choices=("szmidt2014", "szmidt2014_rescaled", "morris1997", "monaghan1992")),
+          choices=VISCOSITIES[1:]),
     Param("mu", 1.0e-3, "Pa s", "dynamic viscosity (Morris et al. 1997: nu = 1e-6 m^2/s)", 1e-12, 1e6),
     Param("gravity", 0.0, "m/s^2", "no gravity: the flow is driven along x", 0.0, 0.0),
     Param("t_end", 1.0, "s", "end of the run (steady after about L^2/nu)", 0.0, 1e5),

@@ -7,8 +7,8 @@ from ..fill import place_cylinder
 from ..gauges import GAUGES, highest_particle_gauge, volume_gauge
 from ..momentum import body_force
 from ..particles import Fluid
-from ..scene import AUTO, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, \
-    scene
+from ..scene import AUTO, CYLINDER_FILLS, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, \
+    Param, Scene, scene
 from ..walls import SLIPS, Wall
 from .common import resting_water, scene_kernel
 
@@ -39,7 +39,7 @@ from .common import resting_water, scene_kernel
     Param("cylinder_fill", "packed", "-",
           "fluid near the cylinder at t = 0: packed (default here: the ring fill relaxed by "
           "particle shifting; measured 2.8x less spurious speed at the seam at D/dx = 8), "
-          "rings or lattice", choices=("rings", "packed", "lattice")),
+          "rings or lattice", choices=CYLINDER_FILLS),
     Param("cylinder_d", 0.1, "m", "cylinder diameter D", 0.005, 10.0),
     Param("cylinder_x", 1.5, "m", "distance of the cylinder's centre from the plate at rest",
           0.0, 100.0),

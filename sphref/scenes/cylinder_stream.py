@@ -6,8 +6,8 @@ import numpy as np
 from ..fill import place_cylinder
 from ..momentum import StreamRamp
 from ..particles import Fluid
-from ..scene import AUTO, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, Param, Scene, \
-    scene
+from ..scene import AUTO, CYLINDER_FILLS, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, \
+    SHIFTING_REGIONS, Param, Scene, scene
 from ..walls import Wall
 from .common import scene_kernel, uniform_water
 
@@ -19,9 +19,9 @@ from .common import scene_kernel, uniform_water
     Param("cylinder_pressure", "balance", "-", "pressure of the virtual particles: balance "
           "(default here), surface or adami", choices=CYLINDER_PRESSURES),
     Param("cylinder_fill", "packed", "-", "fluid near the cylinder at t = 0: packed (default "
-          "here), rings or lattice", choices=("rings", "packed", "lattice")),
+          "here), rings or lattice", choices=CYLINDER_FILLS),
     Param("shifting_region", "fluid", "-", "shifted particles: fluid (default here: no free "
-          "surface) or cylinder", choices=("fluid", "cylinder")),
+          "surface) or cylinder", choices=SHIFTING_REGIONS),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d", "cylinder_pressure",
                                                     "cylinder_fill")],

@@ -8,7 +8,7 @@ import numpy as np
 from ..eos import tait_density
 from ..lattice import square_lattice
 from ..particles import Fluid
-from ..scene import Param, Scene, lattice_mass, scene
+from ..scene import VISCOSITIES, Param, Scene, lattice_mass, scene
 from ..timestep import resolve_sound_speed
 from .common import scene_kernel
 
@@ -35,7 +35,7 @@ def taylor_green_pressure(x, y, t: float, U: float, L: float, nu: float, rho: fl
           1e-4, 1e3),
     Param("U", 1.0, "m/s", "peak speed U of the vortices at t = 0", 1e-6, 1e3),
     Param("viscosity", "morris1997", "-", "viscous force (see `sphref scenes`, solver settings)",
-          choices=("none", "szmidt2014", "szmidt2014_rescaled", "morris1997", "monaghan1992")),
+          choices=VISCOSITIES),
     Param("mu", 10.0, "Pa s", "dynamic viscosity (10: Re = rho0 U L / mu = 100 with the defaults)",
           0.0, 1e9),
     Param("background", 0.0, "rho0 U^2", "background pressure added to the initial pressure "
