@@ -17,6 +17,8 @@ from . import io
 from .eos import tait_pressure
 from .integrator import Solver
 from .particles import Fluid
+from .cylinder_series import CylinderSeries
+from .guard import Guard, InstabilityError
 from .rundir import RunDirectory
 from .scheme import Reinit
 from .scene import AUTO
@@ -24,21 +26,8 @@ from .scenes import build_scene, declared_params
 from .timestep import check_fixed_dt, stability_limits
 
 
-SAMPLED_PAIRS_WARN = 0.10  # warn once when a component of F_sampled - F_pairs exceeds this
-#                            part of that component's largest |F_pairs| so far ...
-COMPONENT_MATTERS = 0.02   # ... once that largest value is at least this part of |F_pairs|
-                           # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
 PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
 MIN_PARTICLES = 10      # fewer fluid particles than this is not a scene
-
-
-class InstabilityError(RuntimeError):
-    """The run went unstable; the message names the step, the time and the particles."""
-
-    def __init__(self, message: str, step: int, t: float, particles: np.ndarray):
-        super().__init__(message)
-        self.step, self.t, self.particles = step, t, particles
-        self.series, self.cylinder_pressure = None, None   # filled in by Runner.run
 
 
 class Interrupted(Exception):
@@ -98,15 +87,15 @@ class Runner:
             raise ValueError(f"scene {scene.name} has {scene.fluid.n} fluid particles: at least "
                              f"{MIN_PARTICLES} are needed (dx too large for the domain?)")
         self.solver = Solver(scene)
-        self._warned_force = False
-        self._force_peak = {"x": 0.0, "y": 0.0}   # largest |pair force| so far, per component
+        self.guard = Guard(scene, self.solver.rho0, float(scene.params["density_band"]))
+        self.cylinder_series = CylinderSeries(scene.name, self.solver) \
+            if scene.cylinder is not None else None
         self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
         self.dir = RunDirectory(run_dir, self.params_hash) if run_dir else None
         self.run_dir = self.dir.path if self.dir is not None else None
         s = scene.params
         self.fixed_dt = 0.0 if s["dt"] == AUTO else float(s["dt"])   # 0: the automatic dt
         self.cfl = float(s["cfl"])
-        self.band = float(s["density_band"])
         self.reorder_every = int(s["reorder_every"])
         self.output_dt = float(s["output_dt"])
         self.series_dt = float(s["series_dt"])
@@ -130,36 +119,8 @@ class Runner:
 
     # -- guard -------------------------------------------------------------------------------
     def check(self, fluid: Fluid, step: int, t: float) -> None:
-        """Stop on NaN/inf, a density outside the band, a wall crossed, the domain left."""
-        bad = ~(np.isfinite(fluid.x) & np.isfinite(fluid.y) & np.isfinite(fluid.u)
-                & np.isfinite(fluid.v) & np.isfinite(fluid.rho))
-        if bad.any():
-            self._fail("NaN or inf in the particle state", bad, fluid, step, t)
-        dev = np.abs(fluid.rho / self.solver.rho0 - 1.0)
-        bad = dev > self.band
-        if bad.any():
-            self._fail(f"density outside the band |rho/rho0 - 1| <= {self.band:g} "
-                       f"(worst {dev.max():.3g})", bad, fluid, step, t)
-        for wall in self.solver.walls:
-            bad = wall.signed_distance(fluid.x, fluid.y, t) < 0.0
-            if bad.any():
-                self._fail(f"particles crossed the wall '{wall.name}'", bad, fluid, step, t)
-        if self.solver.cyl is not None:
-            bad = self.solver.cyl.signed_distance(fluid.x, fluid.y) < 0.0
-            if bad.any():
-                self._fail(f"particles entered the cylinder ({self.solver.cyl.method})", bad,
-                           fluid, step, t)
-        x0, x1, y0, y1 = self.scene.domain
-        bad = (fluid.x < x0) | (fluid.x > x1) | (fluid.y < y0) | (fluid.y > y1)
-        if bad.any():
-            self._fail(f"particles left the domain [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}]", bad,
-                       fluid, step, t)
-
-    def _fail(self, what, mask, fluid, step, t):
-        pids = fluid.pid[mask]
-        shown = ", ".join(map(str, pids[:10])) + (" ..." if pids.size > 10 else "")
-        raise InstabilityError(f"unstable at step {step}, t = {t:.6g} s: {what}; "
-                               f"{pids.size} particles (pid {shown})", step, t, pids)
+        """The guard's checks (sphref.guard): InstabilityError when one fails."""
+        self.guard.check(fluid, step, t)
 
     def kept_list(self) -> dict:
         """Where the kept neighbour list was built (for the checkpoint), or nothing."""
@@ -178,46 +139,9 @@ class Runner:
                "list_rebuilds": self.solver.rebuilds}
         if self.scene.diagnostics:
             row.update(self.scene.diagnostics(fluid, t))
-        if self.solver.cyl is not None:
-            rep = self.solver.cylinder_report(fluid, t)
-            # the force is what the fluid exchanges with the boundary (the pair sum); the
-            # resultant of the sampled p(theta) is kept beside it with their ratio
-            pairs = math.hypot(rep["fx_pairs"], rep["fy_pairs"])
-            ratio = math.hypot(rep["fx"], rep["fy"]) / max(pairs, 1e-300)
-            row.update({"cylinder_fx": rep["fx_pairs"], "cylinder_fy": rep["fy_pairs"],
-                        "cylinder_fx_sampled": rep["fx"], "cylinder_fy_sampled": rep["fy"],
-                        "cylinder_sampled_over_pairs": ratio,
-                        "cylinder_gap_min_over_dx": rep["gap_min_over_dx"],
-                        "cylinder_reflections": self.solver.cylinder_reflections})
-            self._check_force(rep, pairs, t)
-            frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
-                                  "p": rep["p"]})
-            self._pressure_rows.append(frame)
-            self._pressure_all.append(frame)
+        if self.cylinder_series is not None:
+            row.update(self.cylinder_series.columns(fluid, t, step))
         return row
-
-    def _check_force(self, rep: dict, pairs: float, t: float) -> None:
-        """Warn once when the sampled resultant and the pair force part: each component against
-        its own largest pair value so far (a ratio of the vectors says nothing of a horizontal
-        wave load under a buoyancy ten times larger, docs/cylinder.md section 7)."""
-        c = self.solver.cyl
-        scale = 1e-3 * self.solver.rho0 * math.pi * c.a * c.a * \
-            self.solver.scheme.body_magnitude
-        for axis in ("x", "y"):
-            f_pairs, f_sampled = rep[f"f{axis}_pairs"], rep[f"f{axis}"]
-            peak = self._force_peak[axis] = max(self._force_peak[axis], abs(f_pairs))
-            if self._warned_force or peak <= max(COMPONENT_MATTERS * pairs, scale):
-                continue
-            apart = abs(f_sampled - f_pairs)
-            if apart > SAMPLED_PAIRS_WARN * peak:
-                self._warned_force = True
-                warnings.warn(f"{self.scene.name}: at t = {t:.4g} s the {axis} component of the "
-                              f"resultant of the sampled surface pressure differs from the pair "
-                              f"force on the cylinder by {apart / peak:.0%} of its largest value "
-                              f"so far (more than {SAMPLED_PAIRS_WARN:.0%}): p(theta) is not "
-                              f"consistent with the boundary's force at this resolution; "
-                              f"cylinder_fx/fy report the pair force", RuntimeWarning,
-                              stacklevel=3)
 
     def pressure(self, fluid: Fluid) -> np.ndarray:
         s = self.solver
@@ -237,7 +161,8 @@ class Runner:
         next_out, next_ser = float(clock["next_output"]), float(clock["next_series"])
         snap = int(clock["snapshot"])
         rows, kept = [], []  # rows not yet on disk, and every row of this call
-        self._pressure_rows, self._pressure_all = [], []  # the same for cylinder_pressure.csv
+        if self.cylinder_series is not None:   # the same for cylinder_pressure.csv
+            self.cylinder_series.frames, self.cylinder_series.all_frames = [], []
         bar = self._progress_bar(t, t_end) if progress else None
         wall0 = time.perf_counter()
         dt = self.time_step(fluid)
@@ -345,8 +270,7 @@ class Runner:
 
     def _take_frames(self) -> list:
         """The cylinder's p(theta) frames not yet on disk (handed over once)."""
-        frames, self._pressure_rows = self._pressure_rows, []
-        return frames
+        return self.cylinder_series.take_frames() if self.cylinder_series is not None else []
 
     def advance(self, fluid: Fluid, t: float, step: int, dt: float) -> Fluid:
         """One step of eqs. (54)-(55) from (t, step), checked, with eq. (53) and the reorder
@@ -427,7 +351,8 @@ class Runner:
     def collected(self, kept: list):
         """This call's series (from disk when there is a run directory) and cylinder pressure."""
         series = self.dir.read_series() if self.dir is not None else pd.DataFrame(kept)
-        pressure = pd.concat(self._pressure_all, ignore_index=True) if self._pressure_all else None
+        frames = self.cylinder_series.all_frames if self.cylinder_series is not None else []
+        pressure = pd.concat(frames, ignore_index=True) if frames else None
         return series, pressure
 
 
