@@ -109,9 +109,14 @@ def cmd_resume(args) -> int:
 
 
 def cmd_study(args) -> int:
-    from .study import execute, judge, load_study, pending, write_report
+    from .study import execute, forget, judge, load_study, pending, write_report
     study = load_study(Path(args.file), Path(args.out) if args.out else None)
+    if args.rerun and args.action != "run":
+        raise ValueError("--rerun goes with study run")
     if args.action == "run":
+        if args.rerun:
+            n = forget(study, parse_sets(args.rerun))
+            print(f"sphref: study {study.name}: {n} stored runs dropped to be run again")
         execute(study, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet)
         path = write_report(study)
         print(f"sphref: study {study.name}: {judge(study, pending(study)[0])[0]}; report {path}")
@@ -155,6 +160,9 @@ def main(argv=None) -> int:
     st.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
     st.add_argument("--out", help="folder of the table and report (default: the file's out)")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.add_argument("--rerun", action="append", metavar="NAME=VALUE",
+                    help="run again the stored runs with this setting (after a change of the "
+                         "code that moves their results; repeat to narrow)")
     st.set_defaults(func=cmd_study)
     pl = sub.add_parser("plot", help="figures of a run directory (snapshots, series)")
     pl.add_argument("dir")

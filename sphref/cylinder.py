@@ -151,6 +151,9 @@ def make_cylinder(method: str, xc: float, yc: float, diameter: float, dx: float,
     else:
         if layers is None:     # enough rings to fill one support
             layers = int(math.ceil(kernel.support / dx))
+        if layers < 1:
+            raise ValueError(f"setting cylinder_layers={layers} gives no virtual particles; "
+                             f"allowed: auto, or 1 <= cylinder_layers <= 100")
         rings = [a - (l + 0.5) * dx for l in range(layers) if a - (l + 0.5) * dx > 0.0]
         counts = [max(1, int(round(2.0 * math.pi * r / dx))) for r in rings]
         tk = np.concatenate([2.0 * math.pi * (np.arange(c) + 0.5 * (l % 2)) / c

@@ -354,6 +354,27 @@ def pending(study: Study) -> tuple[pd.DataFrame, list[Run]]:
     return table, [r for r in study.runs() if r.hash not in done]
 
 
+def forget(study: Study, where: dict) -> int:
+    """Drop the stored rows whose resolved settings match every ``where`` item, so that the
+    next :func:`execute` runs them again (after a change of the code that moves their results:
+    a row's hash is of its settings, not of the code).  Returns the number of rows dropped."""
+    params = _spec(study.scene).all_params()
+    unknown = sorted(set(where) - set(params))
+    if unknown:
+        raise ValueError(f"--rerun {unknown[0]}=...: {unknown[0]!r} is not a setting of scene "
+                         f"{study.scene!r}")
+    wanted = {k: params[k].coerce(v) for k, v in where.items()}
+    table = read_table(study)
+    if table.empty:
+        return 0
+    settings = table["settings"].map(json.loads)
+    match = settings.map(lambda s: all(params[k].coerce(s.get(k, params[k].default)) == v
+                                       for k, v in wanted.items()))
+    if match.any():
+        write_table(study, table[~match])
+    return int(match.sum())
+
+
 def execute(study: Study, workers: int | None = None, scheduler: str | None = None,
             progress: bool = True) -> pd.DataFrame:
     """Run every pending run of the study; returns the whole table.

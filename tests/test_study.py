@@ -109,3 +109,21 @@ def test_skip_leaves_out_the_matching_combinations(tmp_path):
     assert [(r.axes["lattice_jitter"], r.axes["seed"]) for r in runs] == \
         [(0.0, 1), (0.1, 1), (0.1, 2)]
     assert len({r.hash for r in runs}) == 3
+
+
+def test_rerun_drops_the_matching_rows_and_runs_them_again(tmp_path):
+    """``study run --rerun NAME=VALUE``: after a change of the code that moves some results,
+    the stored rows with that setting are run again; the others stay (wall time included)."""
+    from sphref.study import forget
+    study = load_study(TINY, tmp_path)
+    first = execute(study, workers=1, progress=False).sort_values("run").reset_index(drop=True)
+    assert forget(study, {"lattice_jitter": "0.05"}) == 2
+    assert sorted(r.index for r in pending(study)[1]) == [2, 3]
+    again = execute(study, workers=1, progress=False).sort_values("run").reset_index(drop=True)
+    pd.testing.assert_frame_equal(again.drop(columns=TIMES), first.drop(columns=TIMES),
+                                  check_dtype=False)
+    kept = again["lattice_jitter"] == 0.0
+    assert (again.loc[kept, "wall_s"].to_numpy() == first.loc[kept, "wall_s"].to_numpy()).all()
+    assert forget(study, {"dt": "auto", "lattice_jitter": 0.0}) == 1   # auto: stored as 0
+    with pytest.raises(ValueError, match="'wobble' is not a setting of scene"):
+        forget(study, {"wobble": 1})

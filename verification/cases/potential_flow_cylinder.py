@@ -14,7 +14,7 @@ from sphref.kernels import kernel_w
 from sphref.lattice import square_lattice
 from sphref.particles import Fluid
 from sphref.run import InstabilityError, Runner
-from sphref.scene import SOLVER_DEFAULTS, Scene
+from sphref.scene import AUTO, SOLVER_DEFAULTS, Scene
 from sphref.scenes import build_scene
 from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
@@ -87,7 +87,7 @@ def _static_scene(method: str, n: int):
     dx = D / n
     spec = {k: v for k, v in METHODS[method].items() if k.startswith("cylinder")}
     s = {**SOLVER_DEFAULTS, "gravity": 0.0, "dx": dx, "xsph_eps": 0.0,
-         "cylinder_pressure": "surface", "cylinder_layers": 0, "cylinder_sampling": "mls",
+         "cylinder_pressure": "surface", "cylinder_layers": AUTO, "cylinder_sampling": "mls",
          "cylinder_mk_strength": 0.01, "cylinder_fill": "rings", **spec,
          "cylinder_x": 0.0, "cylinder_y": 0.0, "cylinder_d": D}
     k = scene_kernel(s, dx)
