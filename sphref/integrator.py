@@ -1,7 +1,7 @@
 """The time step: rates of eq. (49) from the neighbour sums, and the predictor-corrector (54)-(55).
 
 A step builds the mirror particles of the walls and the neighbour list of the fluid among
-fluid and ghosts once (with a skin, :class:`Neighbourhood`); each stage (:meth:`Solver.rates`)
+fluid and ghosts once (with a skin, ``sphref.neighbourhood``); each stage (:meth:`Solver.rates`)
 then makes two gather passes over it:
 
 1. ``velocity_pass``: the corrected velocity G of eq. (52), and the renormalised density
@@ -33,15 +33,14 @@ from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradi
 from .eos import tait_pressure
 from .kernels import kernel_wf
 from .momentum import pressure_term
-from .neighbours import Neighbours, build_cells, neighbour_list, separation, separation_array
+from .neighbourhood import Neighbourhood, NeighbourhoodBuilder
+from .neighbours import build_cells, separation
 from .particles import Fluid, Ghosts
 from .scheme import Diffusion, scheme_of
 from .shifting import SHIFT_REACH, shift, shifting_terms
 from .viscosity import viscous_term
-from .walls import ghost_gradient, ghost_state, make_ghosts, place_ghosts, reflect_crossed
+from .walls import ghost_gradient, ghost_state, reflect_crossed
 from .xsph import xsph_term
-
-SKIN = 0.1  # neighbour-list skin in units of h
 
 
 @njit(cache=True, parallel=True)
@@ -185,33 +184,6 @@ class Rates:
     shift_grads: np.ndarray | None = None   # C, grad C, grad u, v, rho (particle shifting)
 
 
-@dataclass
-class Neighbourhood:
-    """Ghosts and the neighbour list of the fluid among fluid, ghosts and virtual particles.
-
-    Built with a skin: the list holds every pair within support + skin, so it stays valid
-    while no fluid particle has moved more than skin / 2 since it was built (both stages of a
-    step use one list; pairs beyond the support add exactly zero).  With a cylinder it also
-    holds the sources near its boundary points (``at_surface``) and near its virtual or
-    boundary particles (``at_virtual``), which are fixed in space.
-    """
-
-    ghosts: Ghosts
-    nb: Neighbours
-    x: np.ndarray    # sources: fluid, then ghosts, then the cylinder's virtual particles
-    y: np.ndarray
-    m: np.ndarray
-    x_ref: np.ndarray  # fluid positions when built
-    y_ref: np.ndarray
-    n_src: int = 0     # fluid + ghosts: the sources that are not virtual particles
-    w_ref: tuple = ()  # wall positions when built
-    t_ref: float = 0.0  # time when built
-    at_surface: Neighbours | None = None
-    at_virtual: Neighbours | None = None
-    at_mirror: Neighbours | None = None   # near the virtual particles' mirror points
-    at_carried: Neighbours | None = None  # near the points of cylinder_sampling = carried
-
-
 class Solver:
     """Assembles the work of one scene and advances its fluid."""
 
@@ -223,76 +195,35 @@ class Solver:
         self.box = scene.box
         self.rho0, self.gamma, self.P0, self.c0 = sch.rho0, sch.gamma, sch.P0, sch.c0
         self.reflections = 0  # particles returned across a wall so far (wall_crossing=reflect)
-        self.skin = SKIN * self.k.h
-        self.rebuilds = 0     # lists rebuilt because they went stale (moved > skin/2)
         self.hood = None      # the neighbourhood kept from step to step (Verlet list)
         self.cyl = scene.cylinder          # None: no cylinder work at all
         self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
+        self.lists = NeighbourhoodBuilder(self.k, self.walls, self.box, self.cyl,
+                                          self.boundary, self.rho0)
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
 
     def body_at(self, t: float):
         return self.scheme.body_at(t)
 
-    # -- neighbours ------------------------------------------------------------------------
+    # -- neighbours (sphref.neighbourhood) ---------------------------------------------------
     def neighbourhood(self, fluid: Fluid, t: float) -> Neighbourhood:
-        reach = self.k.support + self.skin
-        g = make_ghosts(fluid, self.walls, t, reach)
-        x, y, m = self._with_ghost_positions(fluid, g)
-        cells = build_cells(x, y, reach, self.box)
-        nb = neighbour_list(cells, fluid.x, fluid.y)
-        hood = Neighbourhood(g, nb, x, y, m, fluid.x.copy(), fluid.y.copy(), fluid.n + g.n,
-                             w_ref=tuple(w.position(t) for w in self.walls), t_ref=t)
-        c = self.cyl
-        if c is not None:
-            hood.at_surface = neighbour_list(cells, c.xs, c.ys)
-            hood.at_virtual = neighbour_list(cells, c.xk, c.yk)
-            if self.boundary.needs_mirror:
-                hood.at_mirror = neighbour_list(cells, *c.mirror_points())
-            if c.sampling == "carried":
-                hood.at_carried = neighbour_list(cells, *c.carried_points())
-        return hood
-
-    def restore_neighbourhood(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> None:
-        """Rebuild the kept list as it was built at ``t_ref`` from positions (x_ref, y_ref), and
-        move it to the fluid at ``t``: a resumed run continues with the same list, so with the
-        same bits as an uninterrupted one."""
-        then = fluid.copy()
-        then.x, then.y = np.asarray(x_ref, float).copy(), np.asarray(y_ref, float).copy()
-        hood = self.neighbourhood(then, t_ref)
-        hood.x_ref, hood.y_ref = then.x, then.y
-        self.hood = self.refresh(hood, fluid, t)
-
-    def _with_ghost_positions(self, fluid: Fluid, g: Ghosts):
-        """Positions and masses of the sources: fluid, ghosts, virtual particles (rho0 V)."""
-        parts = [(fluid.x, fluid.y, fluid.m)]
-        if g.n:
-            parts.append((g.x, g.y, fluid.m[g.src]))
-        if self.cyl is not None and self.cyl.has_virtual:
-            c = self.cyl
-            parts.append((c.xk, c.yk, np.full(c.nk, self.rho0 * c.V)))
-        if len(parts) == 1:
-            return fluid.x, fluid.y, fluid.m
-        return tuple(np.concatenate([q[i] for q in parts]) for i in range(3))
+        return self.lists.build(fluid, t)
 
     def refresh(self, hood: Neighbourhood, fluid: Fluid, t: float) -> Neighbourhood:
-        """The neighbourhood moved to the fluid's new positions, or rebuilt if it is stale.
+        return self.lists.refresh(hood, fluid, t)
 
-        Stale: some fluid particle has moved more than skin/2 since the list was built, once the
-        walls' own motion is added (a mirror moves with its source and twice its wall's shift).
-        """
-        sx, sy = separation_array(fluid.x, fluid.y, hood.x_ref, hood.y_ref, self.box)  # shifts
-        moved = float(np.sqrt(np.max(sx * sx + sy * sy))) if fluid.n else 0.0
-        if hood.w_ref:
-            moved += 2.0 * max(abs(w.position(t) - w0) for w, w0 in zip(self.walls, hood.w_ref))
-        if moved > 0.5 * self.skin:
-            self.rebuilds += 1
-            return self.neighbourhood(fluid, t)
-        g = place_ghosts(hood.ghosts, fluid, self.walls, t) if hood.ghosts.n else hood.ghosts
-        x, y, m = self._with_ghost_positions(fluid, g)
-        return Neighbourhood(g, hood.nb, x, y, m, hood.x_ref, hood.y_ref, hood.n_src,
-                             w_ref=hood.w_ref, t_ref=hood.t_ref, at_surface=hood.at_surface,
-                             at_virtual=hood.at_virtual, at_mirror=hood.at_mirror,
-                             at_carried=hood.at_carried)
+    def restore_neighbourhood(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> None:
+        """The kept list as it was built at ``t_ref``, moved to ``t`` (a resume's bits)."""
+        self.hood = self.lists.restore(fluid, x_ref, y_ref, t_ref, t)
+
+    @property
+    def rebuilds(self) -> int:
+        """Lists rebuilt because they went stale (moved > skin/2)."""
+        return self.lists.rebuilds
+
+    @rebuilds.setter
+    def rebuilds(self, n: int) -> None:
+        self.lists.rebuilds = n
 
     def mutable_state(self) -> tuple:
         """What a step changes in the solver itself: the kept list and the counters."""

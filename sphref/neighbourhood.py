@@ -1,0 +1,117 @@
+"""The neighbourhood of a stage: ghosts, the sources' positions and masses, and the lists.
+
+The fluid's neighbour list among fluid, ghosts and the cylinder's virtual particles is built
+with a skin (SKIN h): it holds every pair within support + skin, so it stays valid while no
+fluid particle has moved more than skin / 2 since it was built, and both stages of a step and
+the following steps use it (a Verlet list; pairs beyond the support add exactly zero).
+:class:`NeighbourhoodBuilder` builds it, moves it with the fluid (``refresh``) and rebuilds it
+when it goes stale; a resumed run rebuilds it as it was (``restore``), for the same bits.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .neighbours import Neighbours, build_cells, neighbour_list, separation_array
+from .particles import Fluid, Ghosts
+from .walls import make_ghosts, place_ghosts
+
+SKIN = 0.1  # neighbour-list skin in units of h
+
+
+@dataclass
+class Neighbourhood:
+    """Ghosts and the neighbour list of the fluid among fluid, ghosts and virtual particles.
+
+    Built with a skin: the list holds every pair within support + skin, so it stays valid
+    while no fluid particle has moved more than skin / 2 since it was built (both stages of a
+    step use one list; pairs beyond the support add exactly zero).  With a cylinder it also
+    holds the sources near its boundary points (``at_surface``) and near its virtual or
+    boundary particles (``at_virtual``), which are fixed in space.
+    """
+
+    ghosts: Ghosts
+    nb: Neighbours
+    x: np.ndarray    # sources: fluid, then ghosts, then the cylinder's virtual particles
+    y: np.ndarray
+    m: np.ndarray
+    x_ref: np.ndarray  # fluid positions when built
+    y_ref: np.ndarray
+    n_src: int = 0     # fluid + ghosts: the sources that are not virtual particles
+    w_ref: tuple = ()  # wall positions when built
+    t_ref: float = 0.0  # time when built
+    at_surface: Neighbours | None = None
+    at_virtual: Neighbours | None = None
+    at_mirror: Neighbours | None = None   # near the virtual particles' mirror points
+    at_carried: Neighbours | None = None  # near the points of cylinder_sampling = carried
+
+
+class NeighbourhoodBuilder:
+    """Builds and keeps the neighbourhood of one scene's fluid (see the module notes)."""
+
+    def __init__(self, kernel, walls, box, cylinder, boundary, rho0: float):
+        self.k, self.walls, self.box, self.cyl, self.rho0 = kernel, walls, box, cylinder, rho0
+        self.needs_mirror = boundary is not None and boundary.needs_mirror
+        self.skin = SKIN * kernel.h
+        self.rebuilds = 0     # lists rebuilt because they went stale (moved > skin/2)
+
+    def build(self, fluid: Fluid, t: float) -> Neighbourhood:
+        reach = self.k.support + self.skin
+        g = make_ghosts(fluid, self.walls, t, reach)
+        x, y, m = self.sources(fluid, g)
+        cells = build_cells(x, y, reach, self.box)
+        nb = neighbour_list(cells, fluid.x, fluid.y)
+        hood = Neighbourhood(g, nb, x, y, m, fluid.x.copy(), fluid.y.copy(), fluid.n + g.n,
+                             w_ref=tuple(w.position(t) for w in self.walls), t_ref=t)
+        c = self.cyl
+        if c is not None:
+            hood.at_surface = neighbour_list(cells, c.xs, c.ys)
+            hood.at_virtual = neighbour_list(cells, c.xk, c.yk)
+            if self.needs_mirror:
+                hood.at_mirror = neighbour_list(cells, *c.mirror_points())
+            if c.sampling == "carried":
+                hood.at_carried = neighbour_list(cells, *c.carried_points())
+        return hood
+
+    def restore(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> Neighbourhood:
+        """The list as it was built at ``t_ref`` from positions (x_ref, y_ref), moved to the
+        fluid at ``t``: a resumed run continues with the same list, so with the same bits as
+        an uninterrupted one."""
+        then = fluid.copy()
+        then.x, then.y = np.asarray(x_ref, float).copy(), np.asarray(y_ref, float).copy()
+        hood = self.build(then, t_ref)
+        hood.x_ref, hood.y_ref = then.x, then.y
+        return self.refresh(hood, fluid, t)
+
+    def sources(self, fluid: Fluid, g: Ghosts):
+        """Positions and masses of the sources: fluid, ghosts, virtual particles (rho0 V)."""
+        parts = [(fluid.x, fluid.y, fluid.m)]
+        if g.n:
+            parts.append((g.x, g.y, fluid.m[g.src]))
+        if self.cyl is not None and self.cyl.has_virtual:
+            c = self.cyl
+            parts.append((c.xk, c.yk, np.full(c.nk, self.rho0 * c.V)))
+        if len(parts) == 1:
+            return fluid.x, fluid.y, fluid.m
+        return tuple(np.concatenate([q[i] for q in parts]) for i in range(3))
+
+    def refresh(self, hood: Neighbourhood, fluid: Fluid, t: float) -> Neighbourhood:
+        """The neighbourhood moved to the fluid's new positions, or rebuilt if it is stale.
+
+        Stale: some fluid particle has moved more than skin/2 since the list was built, once the
+        walls' own motion is added (a mirror moves with its source and twice its wall's shift).
+        """
+        sx, sy = separation_array(fluid.x, fluid.y, hood.x_ref, hood.y_ref, self.box)  # shifts
+        moved = float(np.sqrt(np.max(sx * sx + sy * sy))) if fluid.n else 0.0
+        if hood.w_ref:
+            moved += 2.0 * max(abs(w.position(t) - w0) for w, w0 in zip(self.walls, hood.w_ref))
+        if moved > 0.5 * self.skin:
+            self.rebuilds += 1
+            return self.build(fluid, t)
+        g = place_ghosts(hood.ghosts, fluid, self.walls, t) if hood.ghosts.n else hood.ghosts
+        x, y, m = self.sources(fluid, g)
+        return Neighbourhood(g, hood.nb, x, y, m, hood.x_ref, hood.y_ref, hood.n_src,
+                             w_ref=hood.w_ref, t_ref=hood.t_ref, at_surface=hood.at_surface,
+                             at_virtual=hood.at_virtual, at_mirror=hood.at_mirror,
+                             at_carried=hood.at_carried)
