@@ -32,8 +32,11 @@ def test_a_run_stored_with_zeros_keeps_its_identity():
     settings were spelt 0 are found again under "auto"."""
     now = declared_params(build_scene("cylinder_flume", {}))
     assert now["dt"] == AUTO and now["d_over_dx"] == AUTO and now["cylinder_layers"] == AUTO
-    then = {k: (io.AUTO_WAS[k] if v == AUTO and k in io.AUTO_WAS else v) for k, v in now.items()}
-    assert then["dt"] == 0.0 and then["threads"] == 0
+    # the defaults as the settings declared them before (commit cef1996), types included
+    before = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers": 0,
+              "d_over_dx": 0}
+    then = {**now, **before}
+    assert all(now[k] == AUTO for k in before)
     assert io.params_hash(now) == io.params_hash(then)
     assert settings_hash("cylinder_flume", now) == settings_hash("cylinder_flume", then)
     resolved = SCENES["cylinder_stream"].resolve({})
