@@ -2,7 +2,7 @@
 
 The force on the cylinder is what the fluid exchanges with the boundary (the pair sum); the
 resultant of the sampled p(theta) is kept beside it with their ratio, and a run warns once when
-a component of the two parts by more than SAMPLED_PAIRS_WARN of that component's largest
+the two differ in a component by more than SAMPLED_PAIRS_WARN of that component's largest
 value so far (a ratio of the vectors says nothing of a horizontal wave load under a buoyancy
 ten times larger, docs/cylinder.md section 7).
 """

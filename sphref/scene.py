@@ -56,14 +56,11 @@ class Param:
         if self.auto is not None:
             if isinstance(value, str) and value.strip().lower() == AUTO:
                 return AUTO
-            if not isinstance(value, bool) and isinstance(value, (int, float)) and value == 0:
-                return AUTO
-            if isinstance(value, str):
-                try:
-                    if float(value) == 0.0:
-                        return AUTO
-                except ValueError:
-                    pass
+            try:
+                if not isinstance(value, bool) and float(value) == 0.0:
+                    return AUTO
+            except (TypeError, ValueError):
+                pass                 # not a number: the conversion below names the error
         d = self.auto(0) if self.auto is not None else self.default
         if isinstance(value, bool) and not isinstance(d, bool):
             raise ValueError(f"setting {self.name}={value!r} is a boolean; allowed: "

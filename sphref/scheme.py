@@ -177,7 +177,7 @@ def scheme_of(scene) -> Scheme:
     body = None if bx == 0.0 and by == 0.0 else \
         Body(bx, by, scene.body_ramp, gravity=bx == 0.0 and g > 0.0 and by == -g)
     viscous = None
-    if FORMS[s["viscosity"]] != FORMS["none"]:
+    if s["viscosity"] != "none":
         mu = float(s["mu"])
         viscous = Viscous(s["viscosity"], FORMS[s["viscosity"]], mu,
                           monaghan_alpha(mu / rho0, k.h, c0) if s["alpha"] == AUTO
