@@ -48,10 +48,11 @@ def renormalised_gradient(L11, L12, L21, L22, sx, sy):
 
 
 @njit(cache=True, inline="always")
-def diffusion_term(m_b, rho_a, rho_b, x_ab, y_ab, r2, gx_a, gy_a, gx_b, gy_b, wx, wy):
+def diffusion_term(m_b, rho_b, drho, x_ab, y_ab, r2, gx_ab, gy_ab, wx, wy):
     """Summand psi_ab . grad_a W_ab V_b of D_a / (delta h c0) (Molteni & Colagrossi 2009, eq. 7),
     psi_ab = 2 (rho_b - rho_a) x_ba / r^2 - (g_a + g_b); g = 0 gives their form, g = <grad
-    rho>^L the form of Antuono et al. (2010), eq. (10)."""
-    psi_x = -2.0 * (rho_b - rho_a) * x_ab / r2 - (gx_a + gx_b)
-    psi_y = -2.0 * (rho_b - rho_a) * y_ab / r2 - (gy_a + gy_b)
+    rho>^L the form of Antuono et al. (2010), eq. (10).  ``drho`` = rho_b - rho_a, ``gx_ab,
+    gy_ab`` = g_a + g_b."""
+    psi_x = -2.0 * drho * x_ab / r2 - gx_ab
+    psi_y = -2.0 * drho * y_ab / r2 - gy_ab
     return (psi_x * wx + psi_y * wy) * m_b / rho_b

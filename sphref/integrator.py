@@ -111,16 +111,22 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
     * ``diffusion = (delta h c0, n_src, gx, gy)``: the delta-SPH term D_a added to M_a
       (sphref.diffusion), over fluid and ghosts (b < ``n_src``), with the gradients ``gx, gy``
       of the first pass (zeros: Molteni & Colagrossi 2009);
-    * ``shifting`` (any value but None): also C_a, grad C_a and the difference gradients of
-      u, v, rho of particle shifting (sphref.shifting), returned as a (9, nf) array (empty
-      otherwise).
+    * ``shifting``: a mask over the fluid; where it is true, also C_a, grad C_a and the
+      difference gradients of u, v, rho of particle shifting (sphref.shifting), returned as a
+      (9, nf) array (zero where the mask is false, empty when ``shifting`` is None).
     """
     M = np.empty(nf)
     Fx = np.empty(nf)
     Fy = np.empty(nf)
     grads = np.zeros((9, nf if shifting is not None else 0))
+    if viscous is not None:
+        form, mu, c0, alpha, beta, u_visc, v_visc = viscous
+    if diffusion is not None:
+        coef, n_src, gx, gy = diffusion
     for a in prange(nf):
         xa, ya, rho_a, ua, va = x[a], y[a], rho[a], u[a], v[a]
+        if diffusion is not None:
+            gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
         c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
         for n in range(start[a], start[a + 1]):
@@ -134,7 +140,6 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
             px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)           # Eq. (51)
             if viscous is not None:
-                form, mu, c0, alpha, beta, u_visc, v_visc = viscous
                 tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, x_ab, y_ab,
                                       u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
                                       k.h, c0, alpha, beta)
@@ -144,23 +149,23 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                 fx += px
                 fy += py
             if diffusion is not None:
-                _, n_src, gx, gy = diffusion
                 if b < n_src and b != a and r2 != 0.0:
-                    sd += diffusion_term(m[b], rho_a, rho[b], x_ab, y_ab, r2, gx[a], gy[a], gx[b],
-                                         gy[b], wx, wy)
+                    sd += diffusion_term(m[b], rho[b], rho[b] - rho_a, x_ab, y_ab, r2,
+                                         gx_a + gx[b], gy_a + gy[b], wx, wy)
             if shifting is not None:
-                t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
-                c += t[0]
-                cx += t[1]
-                cy += t[2]
-                ux += t[3]
-                uy += t[4]
-                vx += t[5]
-                vy += t[6]
-                rx += t[7]
-                ry += t[8]
+                if shifting[a]:
+                    t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
+                    c += t[0]
+                    cx += t[1]
+                    cy += t[2]
+                    ux += t[3]
+                    uy += t[4]
+                    vx += t[5]
+                    vy += t[6]
+                    rx += t[7]
+                    ry += t[8]
         if diffusion is not None:
-            M[a] = sm + diffusion[0] * sd
+            M[a] = sm + coef * sd
         else:
             M[a] = sm
         Fx[a] = fx + bx
@@ -182,6 +187,7 @@ class Rates:
     Gu: np.ndarray
     Gv: np.ndarray
     shift_grads: np.ndarray | None = None   # C, grad C, grad u, v, rho (particle shifting)
+    shift_mask: np.ndarray | None = None    # where shift_grads were summed
 
 
 class Solver:
@@ -282,9 +288,13 @@ class Solver:
 
     # -- one stage -------------------------------------------------------------------------
     def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None,
-              shifting: bool = False) -> Rates:
-        """M, F and G of the fluid at one stage, in two gather passes; with ``shifting`` also
-        the gradients the particle shift needs (sphref.shifting)."""
+              shift_from: tuple | None = None) -> Rates:
+        """M, F and G of the fluid at one stage, in two gather passes.
+
+        With ``shift_from = (x0, y0, dt)`` (the corrector of eq. 55, whose step ends at
+        x0 + dt G) also the gradients the particle shift needs (sphref.shifting), summed only
+        for the particles it may move there (:meth:`shift_mask`).
+        """
         hood = hood or self.neighbourhood(fluid, t)
         nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
         m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
@@ -313,14 +323,25 @@ class Solver:
             gx, gy = self.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
                 else (np.zeros(ns),) * 2
             diffusion = (diff.coef, ns, gx, gy)
+        mask = self.shift_mask(*shift_from, Gu, Gv) if shift_from is not None else None
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
                                       Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
-                                      viscous, diffusion, True if shifting else None)
+                                      viscous, diffusion, mask)
         extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
         if extra is not None:
             Fx += extra[0]
             Fy += extra[1]
-        return Rates(M, Fx, Fy, Gu, Gv, grads if shifting else None)
+        return Rates(M, Fx, Fy, Gu, Gv, grads if mask is not None else None, mask)
+
+    def shift_mask(self, x0: np.ndarray, y0: np.ndarray, dt: float, Gu: np.ndarray,
+                   Gv: np.ndarray) -> np.ndarray:
+        """The fluid particles the shift may move at the end of the step: every one, or with
+        ``shifting_region = cylinder`` those within SHIFT_REACH dx of the cylinder at their new
+        positions x0 + dt G (eq. 55, computed as the step computes them)."""
+        if self.scheme.shifting.near_cylinder and self.cyl is not None:
+            return self.cyl.signed_distance(x0 + dt * Gu, y0 + dt * Gv) < \
+                SHIFT_REACH * self.cyl.dx
+        return np.ones(len(x0), dtype=np.bool_)
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
@@ -356,14 +377,13 @@ class Solver:
         self.wrap(half, t + 0.5 * dt)
         self.hood = self.refresh(hood, half, t + 0.5 * dt)
         shifting = self.scheme.shifting
-        r1 = self.rates(half, t + 0.5 * dt, self.hood, shifting=shifting is not None)
+        r1 = self.rates(half, t + 0.5 * dt, self.hood,
+                        shift_from=(fluid.x, fluid.y, dt) if shifting is not None else None)
         new = replace(fluid,                     # Eq. (55)
                       rho=fluid.rho + dt * r1.M, u=fluid.u + dt * r1.Fx, v=fluid.v + dt * r1.Fy,
                       x=fluid.x + dt * r1.Gu, y=fluid.y + dt * r1.Gv)
         if r1.shift_grads is not None:
-            near = None
-            if shifting.near_cylinder and self.cyl is not None:
-                near = self.cyl.signed_distance(new.x, new.y) < SHIFT_REACH * self.cyl.dx
+            near = r1.shift_mask if shifting.near_cylinder and self.cyl is not None else None
             shift(new, r1.shift_grads, shifting.a, self.k.h, dt, near)
         self.wrap(new, t + dt)
         return new

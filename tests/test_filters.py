@@ -45,11 +45,13 @@ def renormalised_density_gradient(n, x, y, m, rho, start, index, n_src, k, box):
     return gx, gy
 
 
-def shifting_gradients(n, x, y, m, rho, u, v, start, index, k, box):
-    """C, grad C and the difference gradients alone: the rates pass with ``shifting``."""
+def shifting_gradients(n, x, y, m, rho, u, v, start, index, k, box, mask=None):
+    """C, grad C and the difference gradients alone: the rates pass with ``shifting`` (the
+    mask of the particles to sum them for; every one by default)."""
     z = np.zeros(n)
+    mask = np.ones(n, dtype=np.bool_) if mask is None else mask
     return rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, start, index, k, box,
-                      0.0, 0.0, None, None, True)[3]
+                      0.0, 0.0, None, None, mask)[3]
 
 
 def test_molteni_against_a_double_loop():
@@ -100,6 +102,20 @@ def test_shifting_leaves_a_uniform_flow_unchanged_and_evens_out_the_particles():
         assert 0.0 < moved <= 0.1 * H + 1e-15
     assert np.all(fluid.u == 0.3) and np.all(fluid.v == -0.1) and np.all(fluid.rho == 1000.0)
     assert spread[-1] < 0.5 * spread[0]
+
+
+def test_shifting_gradients_are_summed_only_where_the_mask_asks():
+    """The rates pass sums the shift's gradients for the masked particles alone (the flume
+    shifts near the cylinder only): the same bits there as for the whole cloud, zero elsewhere."""
+    x, y, m, k, nb, rng = cloud(seed=4)
+    rho, u, v = 1000.0 + 30.0 * y, 0.2 + 0.5 * x, np.sin(3.0 * y)
+    args = (x.size, x, y, m, rho, u, v, nb.start, nb.index, k, OPEN)
+    full = shifting_gradients(*args)
+    mask = rng.random(x.size) < 0.3
+    part = shifting_gradients(*args, mask=mask)
+    assert mask.any() and (~mask).any()
+    assert np.array_equal(part[:, mask], full[:, mask])
+    assert np.all(part[:, ~mask] == 0.0) and np.all(full[0] > 0.0)
 
 
 def test_shifting_corrects_a_linear_field_to_the_new_position():

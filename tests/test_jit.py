@@ -34,7 +34,8 @@ Gu, Gv, gx, gy = velocity_pass(x.size, x, y, m, rho, V, u, v, nb.start, nb.index
                                x.size)
 M, Fx, Fy, grads = rates_pass(x.size, x, y, m, rho, V, 1e-3 * rho, Gu, Gv, u, v, nb.start,
                               nb.index, k, box, 0.0, -9.81, (FORMS["morris1997"], 1e-3, 10.0,
-                              0.0, 0.0, u, v), (0.1, x.size, gx, gy), True)
+                              0.0, 0.0, u, v), (0.1, x.size, gx, gy),
+                              np.ones(x.size, dtype=np.bool_))
 out.update(G=np.concatenate([Gu, Gv, gx, gy]).tolist(),
            rates=np.concatenate([M, Fx, Fy, grads.ravel()]).tolist())
 json.dump(out, sys.stdout)
