@@ -25,8 +25,8 @@ def test_cylinder_boundary_per_stage(benchmark, method):
     sol = Solver(sc)
     fluid = sc.fluid
     hood = sol.neighbourhood(fluid, 0.0)
-    rho, p = sol.sources(fluid, 0.0, hood)
-    u, v = sol.with_ghosts(hood.ghosts, fluid.u, fluid.v)
+    rho, p = sol.sources.pressures(fluid, hood)
+    u, v = sol.sources.with_ghosts(hood.ghosts, fluid.u, fluid.v)
     sol.rates(fluid, 0.0, hood)                       # compile
     t0 = time.perf_counter()
     for _ in range(5):

@@ -27,19 +27,20 @@ import numpy as np
 from numba import njit, prange
 
 from . import cylinder as cyl_mod
+from .clock import Clock
 from .boundaries import make_boundary
 from .continuity import continuity_term, reinitialise_density
 from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradient
-from .eos import tait_pressure
 from .kernels import kernel_wf
 from .momentum import pressure_term
 from .neighbourhood import Neighbourhood, NeighbourhoodBuilder
 from .neighbours import build_cells, separation
-from .particles import Fluid, Ghosts
+from .particles import Fluid
 from .scheme import Diffusion, scheme_of
 from .shifting import SHIFT_REACH, shift, shifting_terms
+from .sources import Sources
 from .viscosity import viscous_term
-from .walls import ghost_gradient, ghost_state, reflect_crossed
+from .walls import reflect_crossed
 from .xsph import xsph_term
 
 
@@ -206,6 +207,7 @@ class Solver:
         self.boundary = make_boundary(self.cyl, self) if self.cyl is not None else None
         self.lists = NeighbourhoodBuilder(self.k, self.walls, self.box, self.cyl,
                                           self.boundary, self.rho0)
+        self.sources = Sources(sch, self.walls, self.cyl, self.boundary)
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
 
     def body_at(self, t: float):
@@ -217,10 +219,6 @@ class Solver:
 
     def refresh(self, hood: Neighbourhood, fluid: Fluid, t: float) -> Neighbourhood:
         return self.lists.refresh(hood, fluid, t)
-
-    def restore_neighbourhood(self, fluid: Fluid, x_ref, y_ref, t_ref: float, t: float) -> None:
-        """The kept list as it was built at ``t_ref``, moved to ``t`` (a resume's bits)."""
-        self.hood = self.lists.restore(fluid, x_ref, y_ref, t_ref, t)
 
     @property
     def rebuilds(self) -> int:
@@ -238,53 +236,28 @@ class Solver:
     def restore_state(self, state: tuple) -> None:
         self.hood, self.reflections, self.rebuilds, self.cylinder_reflections = state
 
+    def stamp(self, clock: Clock, **changes) -> Clock:
+        """``clock`` with the counters and the kept neighbour list as they are now: what a
+        checkpoint at this state holds."""
+        h = self.hood
+        return replace(clock, reflections=self.reflections, rebuilds=self.rebuilds,
+                       cylinder_reflections=self.cylinder_reflections,
+                       hood_t=None if h is None else h.t_ref,
+                       hood_x=None if h is None else h.x_ref,
+                       hood_y=None if h is None else h.y_ref, **changes)
+
+    def restore(self, fluid: Fluid, clock: Clock) -> None:
+        """The counters and the kept neighbour list as ``clock`` holds them (a resume)."""
+        self.reflections = int(clock.reflections)
+        if clock.hood_t is not None and self.hood is None:   # resumed: the kept list as it was
+            self.hood = self.lists.restore(fluid, clock.hood_x, clock.hood_y, clock.hood_t,
+                                           float(clock.t))
+        self.rebuilds = int(clock.rebuilds)
+        self.cylinder_reflections = int(clock.cylinder_reflections)
+
     def invalidate(self) -> None:
         """Forget the kept neighbourhood (after a reorder: its indices no longer hold)."""
         self.hood = None
-
-    def sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
-        """Densities and pressures of fluid and ghosts."""
-        p = tait_pressure(fluid.rho, self.rho0, self.P0, self.gamma)
-        g = hood.ghosts
-        if not g.n:
-            return fluid.rho, p
-        rho_g, p_g = ghost_state(g, fluid, p, self.scheme.walls.pressure, self.scheme.gravity,
-                                 self.rho0, self.P0, self.gamma)
-        return np.concatenate([fluid.rho, rho_g]), np.concatenate([p, p_g])
-
-    def with_ghosts(self, g: Ghosts, fu: np.ndarray, fv: np.ndarray):
-        if not g.n:
-            return fu, fv
-        gu, gv = g.map_vector(fu, fv)
-        return np.concatenate([fu, gu]), np.concatenate([fv, gv])
-
-    def with_ghost_gradient(self, fluid: Fluid, g: Ghosts, rho_g: np.ndarray, gx: np.ndarray,
-                            gy: np.ndarray):
-        """The fluid's density gradient and the ghosts' (the gradient of the mirrored density
-        field, sphref.walls.ghost_gradient)."""
-        if not g.n:
-            return gx, gy
-        ggx, ggy = ghost_gradient(g, self.walls, fluid, rho_g, gx, gy, self.scheme.walls.pressure,
-                                  self.scheme.gravity, self.rho0, self.P0, self.gamma)
-        return np.concatenate([gx, ggx]), np.concatenate([gy, ggy])
-
-    def all_sources(self, fluid: Fluid, t: float, hood: Neighbourhood):
-        """Mass, density, pressure and velocities of every source: fluid, ghosts, virtual.
-
-        Returns ``(m, rho, p, u, v, u_visc, v_visc, cs)``; ``cs`` is the cylinder's state
-        (None without a cylinder).
-        """
-        rho, p = self.sources(fluid, t, hood)
-        u, v = self.with_ghosts(hood.ghosts, fluid.u, fluid.v)  # fluid and ghosts
-        if self.cyl is None:
-            return hood.m, rho, p, u, v, u, v, None
-        cs = self.boundary.state(hood, rho, p, u, v, t)
-        if not self.cyl.has_virtual:
-            return hood.m, rho, p, u, v, u, v, cs
-        cat = np.concatenate
-        m = cat([hood.m[:hood.n_src], cs.rho * self.cyl.V])
-        return (m, cat([rho, cs.rho]), cat([p, cs.p]), cat([u, cs.u]), cat([v, cs.v]),
-                cat([u, cs.u_visc]), cat([v, cs.v_visc]), cs)
 
     # -- one stage -------------------------------------------------------------------------
     def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None,
@@ -297,7 +270,7 @@ class Solver:
         """
         hood = hood or self.neighbourhood(fluid, t)
         nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
-        m, rho, p, u, v, u_visc, v_visc, cs = self.all_sources(fluid, t, hood)
+        m, rho, p, u, v, u_visc, v_visc, cs = self.sources.all(fluid, t, hood)
         sch = self.scheme
         diff = sch.density if isinstance(sch.density, Diffusion) else None
         renormalise = diff is not None and diff.renormalised
@@ -308,7 +281,7 @@ class Solver:
                                            nb.index, self.k, box, sch.xsph,
                                            ns if renormalise else None)
         if sch.xsph is not None:
-            Gu_all, Gv_all = self.with_ghosts(g, Gu, Gv)
+            Gu_all, Gv_all = self.sources.with_ghosts(g, Gu, Gv)
             if cs is not None and self.cyl.has_virtual:
                 Gk, Hk = self.boundary.corrected(hood, V[:ns], Gu_all, Gv_all, cs)
                 Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
@@ -320,7 +293,7 @@ class Solver:
             (vis.form, vis.mu, self.c0, vis.alpha, vis.beta, u_visc, v_visc)
         diffusion = None
         if diff is not None:
-            gx, gy = self.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
+            gx, gy = self.sources.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
                 else (np.zeros(ns),) * 2
             diffusion = (diff.coef, ns, gx, gy)
         mask = self.shift_mask(*shift_from, Gu, Gv) if shift_from is not None else None
@@ -346,7 +319,7 @@ class Solver:
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
         hood = self.neighbourhood(fluid, t)
-        _, rho, p, u, v, _, _, cs = self.all_sources(fluid, t, hood)
+        _, rho, p, u, v, _, _, cs = self.sources.all(fluid, t, hood)
         return self.boundary.report(hood, fluid, rho, p, u, v, cs)
 
     # -- the step ---------------------------------------------------------------------------
@@ -393,7 +366,7 @@ class Solver:
         hood = self.refresh(self.hood, fluid, t) if self.hood is not None else \
             self.neighbourhood(fluid, t)
         self.hood = hood
-        m, rho, *_ = self.all_sources(fluid, t, hood)
+        m, rho, *_ = self.sources.all(fluid, t, hood)
         fluid.rho = reinitialise_density(hood.nb, hood.x, hood.y, m, rho, self.k, self.box,
                                          fluid.n, self.scheme.density.kernel)
 

@@ -25,6 +25,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import io
+from .clock import Clock
 from .particles import Fluid
 
 
@@ -105,10 +106,11 @@ class RunDirectory:
         io.drop_snapshot_index_after(self.path, step)
 
     # -- states -----------------------------------------------------------------------------------
-    def checkpoint(self, fluid: Fluid, clock: dict, name: str = io.CHECKPOINT_FILE) -> None:
-        io.write_checkpoint(self.path / name, fluid, {**clock, "params_hash": self.params_hash})
+    def checkpoint(self, fluid: Fluid, clock: Clock, name: str = io.CHECKPOINT_FILE) -> None:
+        io.write_checkpoint(self.path / name, fluid,
+                            {**clock.as_dict(), "params_hash": self.params_hash})
 
-    def write_output(self, fluid: Fluid, p, t: float, step: int, snap: int, clock: dict,
+    def write_output(self, fluid: Fluid, p, t: float, step: int, snap: int, clock: Clock,
                      rows: list, frames: list) -> None:
         """An output time: the rows so far, a snapshot, the checkpoint, the status."""
         self.append(rows, frames)
@@ -117,24 +119,24 @@ class RunDirectory:
         io.write_status(self.path, state="running", t=t, step=step)
 
     def write_landing(self, landed: Fluid, p, t_end: float, step: int, snap: int,
-                      carry: Fluid, clock: dict, rows: list, frames: list) -> None:
+                      carry: Fluid, clock: Clock, rows: list, frames: list) -> None:
         """The end of a run that landed on t_end: its rows and snapshot say t_end; the
         checkpoint keeps the last full step (``carry``, ``clock``) that an extension continues."""
         self.append(rows, frames)
         io.write_snapshot(self.path, snap, t_end, step, landed, p)
         self.checkpoint(carry, clock)
 
-    def write_interrupted(self, fluid: Fluid, clock: dict, rows: list, frames: list) -> None:
+    def write_interrupted(self, fluid: Fluid, clock: Clock, rows: list, frames: list) -> None:
         """Ctrl-C: what was done, and a checkpoint at the state reached."""
         self.append(rows, frames)
         self.checkpoint(fluid, clock)
-        io.write_status(self.path, state="interrupted", t=clock["t"], step=clock["step"])
+        io.write_status(self.path, state="interrupted", t=clock.t, step=clock.step)
 
-    def write_failure(self, fluid: Fluid, p, clock: dict, err, rows: list,
+    def write_failure(self, fluid: Fluid, p, clock: Clock, err, rows: list,
                       frames: list) -> None:
         """An instability: the last good state as a snapshot ``last_good`` and a checkpoint
         beside it; the status names the step, time and particles."""
-        t, step = clock["t"], clock["step"]
+        t, step = clock.t, clock.step
         self.append(rows, frames)
         io.write_snapshot(self.path, -1, t, step, fluid, p, name="last_good")
         self.checkpoint(fluid, clock, name="last_good.npz")

@@ -55,3 +55,26 @@ def check_fixed_dt(dt: float, limits: dict, force: bool) -> None:
         names = ", ".join(f"{k} limit {v:.3g} s" for k, v in broken.items())
         raise ValueError(f"setting dt={dt:g} s breaks the {names}; choose dt <= "
                          f"{min(limits.values()):.3g} s, dt=auto or force_dt=true")
+
+
+class TimeStep:
+    """The time step of a run: the fixed ``dt`` (checked against the limits once), or the
+    smallest limit at the state's largest speed."""
+
+    def __init__(self, scene, scheme):
+        s = scene.params
+        self.h, self.c0 = scene.kernel.h, scene.c0
+        self.body, self.nu = scheme.body_magnitude, scheme.nu
+        self.cfl = float(s["cfl"])
+        self.fixed = 0.0 if s["dt"] == "auto" else float(s["dt"])   # 0: the automatic dt
+        if self.fixed > 0.0:
+            check_fixed_dt(self.fixed, self.limits(scene.u_max), bool(s["force_dt"]))
+
+    def limits(self, v_max: float) -> dict:
+        return stability_limits(self.h, self.c0, v_max, self.body, self.nu, self.cfl)
+
+    def __call__(self, fluid) -> float:
+        if self.fixed > 0.0:
+            return self.fixed
+        v_max = float(math.sqrt((fluid.u ** 2 + fluid.v ** 2).max())) if fluid.n else 0.0
+        return min(self.limits(v_max).values())

@@ -66,7 +66,7 @@ def test_eq31_solve_zeroes_the_interpolated_velocity_at_the_boundary_points(visc
     sc, fluid, c = open_scene(viscosity=viscosity)
     sol = Solver(sc)
     hood = sol.neighbourhood(fluid, 0.0)
-    m, rho, p, u, v, _, _, cs = sol.all_sources(fluid, 0.0, hood)
+    m, rho, p, u, v, _, _, cs = sol.sources.all(fluid, 0.0, hood)
     V = m / rho
     # brute force over every source: sum_b V_b v_b . n_i W_ib (eq. 31), and the tangent part
     r = np.hypot(c.xs[:, None] - hood.x[None, :], c.ys[:, None] - hood.y[None, :])
@@ -205,7 +205,7 @@ def test_guard_stops_a_particle_inside_the_cylinder():
     f = sc.fluid.copy()
     f.x[0], f.y[0] = 0.5, 0.5
     with pytest.raises(InstabilityError, match="entered the cylinder"):
-        Runner(sc).check(f, 3, 0.1)
+        Runner(sc).guard.check(f, 3, 0.1)
 
 
 SCRIPT = """

@@ -90,7 +90,7 @@ def test_a_run_lands_on_t_end_and_extends_to_the_files_of_a_straight_run(tmp_pat
     short = Runner(build_scene("dam_break", {**base, "t_end": t1}), tmp_path / "b")
     short.start()
     res = short.run(progress=False)
-    assert res.t == t1 and res.carry is not res.fluid and res.clock["t"] < t1
+    assert res.t == t1 and res.carry is not res.fluid and res.clock.t < t1
     assert res.series["t"].iloc[-1] == t1 and res.series["step"].iloc[-1] == res.step
     status = json.loads((tmp_path / "b" / "status.json").read_text())
     assert (status["state"], status["t"], status["step"]) == ("finished", t1, res.step)

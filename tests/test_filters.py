@@ -149,5 +149,6 @@ def test_antuono_keeps_the_resting_column_in_equilibrium_across_its_walls():
     below = sc.fluid.y < 0.5 - 3.0 * 1.3 * 0.025
     M = solver.rates(sc.fluid, 0.0).M
     assert np.abs(M[below]).max() < 1e-3 * scale
-    solver.with_ghost_gradient = lambda fluid, g, rho_g, gx, gy: solver.with_ghosts(g, gx, gy)
+    solver.sources.with_ghost_gradient = \
+        lambda fluid, g, rho_g, gx, gy: solver.sources.with_ghosts(g, gx, gy)
     assert np.abs(solver.rates(sc.fluid, 0.0).M[below]).max() > 0.3 * scale

@@ -159,11 +159,11 @@ def test_guard_on_nan_and_wall_crossing():
     f = sc.fluid.copy()
     f.u[3] = np.nan
     with pytest.raises(InstabilityError, match="NaN or inf.*pid 3"):
-        runner.check(f, 7, 0.1)
+        runner.guard.check(f, 7, 0.1)
     f = sc.fluid.copy()
     f.y[5] = -1e-3
     with pytest.raises(InstabilityError, match="crossed the wall 'bottom'"):
-        runner.check(f, 7, 0.1)
+        runner.guard.check(f, 7, 0.1)
 
 
 def test_fixed_dt_breaking_a_limit_is_refused_unless_forced():

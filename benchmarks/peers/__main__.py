@@ -121,7 +121,7 @@ def sphref_child(spec: dict) -> dict:
     dys = hood.y[hood.nb.index] - np.repeat(res.fluid.y, np.diff(hood.nb.start))
     within = int(np.count_nonzero(dxs * dxs + dys * dys <= scene.kernel.support2))
     out = {"n_fluid": scene.fluid.n, "n_boundary": 0, "steps": res.step, "loop_s": wall,
-           "loop_cpu_s": cpu, "loop_steps": res.step - first.clock["step"], "c0": scene.c0,
+           "loop_cpu_s": cpu, "loop_steps": res.step - first.clock.step, "c0": scene.c0,
            "neighbours_per_fluid": within / scene.fluid.n}
     if spec["front"]:
         out["front"] = list(zip(res.series["t"], res.series["front_x"]))

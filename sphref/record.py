@@ -1,0 +1,121 @@
+"""What a run writes and keeps: series rows, the cylinder's p(theta) frames, snapshots and
+checkpoints (in the run directory when there is one, ``sphref.rundir``)."""
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .clock import Clock
+from .cylinder_series import CylinderSeries
+from .eos import tait_pressure
+from .particles import Fluid
+from .rundir import RunDirectory
+
+SNAPSHOT_BYTES_PER_PARTICLE = 80   # measured: the .npz 64 B and the .vtu 13 B per particle
+SNAPSHOT_WARN_BYTES = 2e9          # warn when the snapshots would write more
+
+
+class RunRecord:
+    """The outputs of one run: rows kept in memory for the result, written to ``run_dir``
+    (None: nothing on disk) at each output time and when the run stops."""
+
+    def __init__(self, scene, solver, run_dir: Path | None, params_hash: str):
+        self.scene, self.solver = scene, solver
+        self.dir = RunDirectory(run_dir, params_hash) if run_dir else None
+        self.cylinder_series = CylinderSeries(scene.name, solver) \
+            if scene.cylinder is not None else None
+        self.rows: list = []   # rows not yet on disk
+        self.kept: list = []   # every row of this call
+
+    def begin(self) -> None:
+        """A new call of the run loop: nothing kept yet."""
+        self.rows, self.kept = [], []
+        if self.cylinder_series is not None:   # the same for cylinder_pressure.csv
+            self.cylinder_series.frames, self.cylinder_series.all_frames = [], []
+
+    def start(self, declared: dict, resolved: dict, output_dt: float, force: bool) -> None:
+        """Create the run directory (``RunDirectory.create``: what --force may replace); warn
+        when the snapshot schedule would fill more than a few GB of it."""
+        sc = self.scene
+        self.dir.create(sc, declared, resolved, force)
+        count = int(sc.t_end / output_dt) + 2        # the outputs and the end
+        size = count * sc.fluid.n * SNAPSHOT_BYTES_PER_PARTICLE
+        if size > SNAPSHOT_WARN_BYTES:
+            warnings.warn(f"{sc.name}: the snapshots (output_dt={output_dt:g} s to "
+                          f"t_end={sc.t_end:g} s: {count} of {sc.fluid.n} particles) will "
+                          f"write about {size / 1e9:.1f} GB to {self.dir.path}; a larger "
+                          f"output_dt writes less", RuntimeWarning, stacklevel=3)
+
+    # -- rows ---------------------------------------------------------------------------------
+    def row(self, fluid: Fluid, t: float, step: int, dt: float) -> None:
+        """The series row at (t, step)."""
+        speed2 = fluid.u ** 2 + fluid.v ** 2
+        row = {"t": t, "step": step, "dt": dt,
+               "kinetic_energy": float(0.5 * np.sum(fluid.m * speed2)),
+               "total_mass": math.fsum(fluid.m),  # exactly rounded: independent of particle order
+               "max_speed": float(np.sqrt(speed2.max())),
+               "rho_min": float(fluid.rho.min()), "rho_max": float(fluid.rho.max()),
+               "wall_reflections": self.solver.reflections,
+               "list_rebuilds": self.solver.rebuilds}
+        if self.scene.diagnostics:
+            row.update(self.scene.diagnostics(fluid, t))
+        if self.cylinder_series is not None:
+            row.update(self.cylinder_series.columns(fluid, t, step))
+        self.rows.append(row)
+        self.kept.append(row)
+
+    def _take(self) -> tuple[list, list]:
+        """The rows and p(theta) frames not yet on disk (handed over once)."""
+        rows, self.rows = self.rows, []
+        frames = self.cylinder_series.take_frames() if self.cylinder_series is not None else []
+        return rows, frames
+
+    def pressure(self, fluid: Fluid) -> np.ndarray:
+        s = self.solver
+        return tait_pressure(fluid.rho, s.rho0, s.P0, s.gamma)
+
+    # -- states -------------------------------------------------------------------------------
+    def output(self, fluid: Fluid, t: float, step: int, snap: int, clock: Clock) -> None:
+        """An output time: the rows so far, snapshot ``snap``, the checkpoint, the status."""
+        rows, frames = self._take()
+        if self.dir is not None:
+            self.dir.write_output(fluid, self.pressure(fluid), t, step, snap, clock, rows,
+                                  frames)
+
+    def landing(self, landed: Fluid, t_end: float, step: int, snap: int, carry: Fluid,
+                clock: Clock) -> None:
+        """The end of a run that landed on t_end (``RunDirectory.write_landing``)."""
+        rows, frames = self._take()
+        if self.dir is not None:
+            self.dir.write_landing(landed, self.pressure(landed), t_end, step, snap, carry,
+                                   clock, rows, frames)
+
+    def interrupted(self, fluid: Fluid, clock: Clock) -> None:
+        rows, frames = self._take()
+        if self.dir is not None:     # keep what was done: a checkpoint at this state
+            self.dir.write_interrupted(fluid, clock, rows, frames)
+
+    def failure(self, fluid: Fluid, clock: Clock, err) -> None:
+        """An instability: the last good state beside what was written."""
+        rows, frames = self._take()
+        if self.dir is not None:
+            self.dir.write_failure(fluid, self.pressure(fluid), clock, err, rows, frames)
+
+    def system_error(self, err: OSError, t: float, step: int) -> None:
+        if self.dir is not None:
+            self.dir.note_system_error(err, t, step)
+
+    def status(self, **fields) -> None:
+        if self.dir is not None:
+            self.dir.write_status(**fields)
+
+    def collected(self):
+        """This call's series (from disk when there is a run directory) and cylinder pressure."""
+        series = self.dir.read_series() if self.dir is not None else pd.DataFrame(self.kept)
+        frames = self.cylinder_series.all_frames if self.cylinder_series is not None else []
+        pressure = pd.concat(frames, ignore_index=True) if frames else None
+        return series, pressure
