@@ -75,7 +75,7 @@ class CylinderBoundary:
             p_q, u_q, v_q = C.sample_fields(xq, yq, hood.x, hood.y, V, np.stack([p, u, v]),
                                             s.start, s.index, hood.n_src, self.sol.k,
                                             self.sol.box)
-            bx, by = self.sol.body_at(t)
+            bx, by = self.sol.scheme.body_at(t)
             u_t = -u_q * c.ny + v_q * c.nx
             d = C.CARRY_DEPTH * c.dx
             return p_q - d * self.sol.rho0 * (bx * c.nx + by * c.ny + u_t * u_t / c.a)
@@ -86,14 +86,14 @@ class CylinderBoundary:
     def adami(self, hood, rho, p, u, v, t):
         """Adami et al. (2012) eqs. (22), (27) at the virtual particles: p_k, v~_k."""
         c, r = self.cyl, hood.at_virtual
-        bx, by = self.sol.body_at(t)
+        bx, by = self.sol.scheme.body_at(t)
         return C.adami_extrapolation(c.xk, c.yk, hood.x, hood.y, rho, p, u, v, r.start, r.index,
                                      hood.n_src, self.sol.k, self.sol.box, bx, by)
 
     def carried_pressure(self, p_s, t):
         """p_k = p_s(theta_k) + rho0 b . (r_k - r_s(theta_k)): the surface sample carried along b."""
         c = self.cyl
-        bx, by = self.sol.body_at(t)
+        bx, by = self.sol.scheme.body_at(t)
         xs, ys = c.surface_point()
         return c.interpolate(p_s) + self.sol.rho0 * (bx * (c.xk - xs) + by * (c.yk - ys))
 
@@ -114,7 +114,7 @@ class CylinderBoundary:
         term of a curved wall; docs/choices.md).
         """
         c = self.cyl
-        bx, by = self.sol.body_at(t)
+        bx, by = self.sol.scheme.body_at(t)
         u_t = -u_m * c.nyk + v_m * c.nxk
         dpdn = self.sol.rho0 * (bx * c.nxk + by * c.nyk + u_t * u_t / c.a)
         return p_m - 2.0 * c.depth * dpdn

@@ -191,6 +191,71 @@ class Rates:
     shift_mask: np.ndarray | None = None    # where shift_grads were summed
 
 
+class Stage:
+    """One stage of eq. (49): the sources' state, then the two gather passes, with the terms
+    of the scheme."""
+
+    def __init__(self, scheme, kernel, box, cyl, boundary, sources):
+        self.scheme, self.k, self.box = scheme, kernel, box
+        self.cyl, self.boundary, self.sources = cyl, boundary, sources
+        self.c0 = scheme.c0
+
+    def rates(self, fluid: Fluid, t: float, hood: Neighbourhood,
+              shift_from: tuple | None = None) -> Rates:
+        """M, F and G of the fluid at one stage, in two gather passes.
+
+        With ``shift_from = (x0, y0, dt)`` (the corrector of eq. 55, whose step ends at
+        x0 + dt G) also the gradients the particle shift needs (sphref.shifting), summed only
+        for the particles it may move there (:meth:`shift_mask`).
+        """
+        nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
+        m, rho, p, u, v, u_visc, v_visc, cs = self.sources.all(fluid, t, hood)
+        sch = self.scheme
+        diff = sch.density if isinstance(sch.density, Diffusion) else None
+        renormalise = diff is not None and diff.renormalised
+        V = m / rho
+        box = self.box.for_pairs()
+        if sch.xsph is not None or renormalise:
+            Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
+                                           nb.index, self.k, box, sch.xsph,
+                                           ns if renormalise else None)
+        if sch.xsph is not None:
+            Gu_all, Gv_all = self.sources.with_ghosts(g, Gu, Gv)
+            if cs is not None and self.cyl.has_virtual:
+                Gk, Hk = self.boundary.corrected(hood, V[:ns], Gu_all, Gv_all, cs)
+                Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
+        else:
+            Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
+        bx, by = sch.body_at(t)
+        vis = sch.viscous
+        viscous = None if vis is None else \
+            (vis.form, vis.mu, self.c0, vis.alpha, vis.beta, u_visc, v_visc)
+        diffusion = None
+        if diff is not None:
+            gx, gy = self.sources.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
+                else (np.zeros(ns),) * 2
+            diffusion = (diff.coef, ns, gx, gy)
+        mask = self.shift_mask(*shift_from, Gu, Gv) if shift_from is not None else None
+        M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
+                                      Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
+                                      viscous, diffusion, mask)
+        extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
+        if extra is not None:
+            Fx += extra[0]
+            Fy += extra[1]
+        return Rates(M, Fx, Fy, Gu, Gv, grads if mask is not None else None, mask)
+
+    def shift_mask(self, x0: np.ndarray, y0: np.ndarray, dt: float, Gu: np.ndarray,
+                   Gv: np.ndarray) -> np.ndarray:
+        """The fluid particles the shift may move at the end of the step: every one, or with
+        ``shifting_region = cylinder`` those within SHIFT_REACH dx of the cylinder at their new
+        positions x0 + dt G (eq. 55, computed as the step computes them)."""
+        if self.scheme.shifting.near_cylinder and self.cyl is not None:
+            return self.cyl.signed_distance(x0 + dt * Gu, y0 + dt * Gv) < \
+                SHIFT_REACH * self.cyl.dx
+        return np.ones(len(x0), dtype=np.bool_)
+
+
 class Solver:
     """Assembles the work of one scene and advances its fluid."""
 
@@ -208,10 +273,8 @@ class Solver:
         self.lists = NeighbourhoodBuilder(self.k, self.walls, self.box, self.cyl,
                                           self.boundary, self.rho0)
         self.sources = Sources(sch, self.walls, self.cyl, self.boundary)
+        self.stage = Stage(sch, self.k, self.box, self.cyl, self.boundary, self.sources)
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
-
-    def body_at(self, t: float):
-        return self.scheme.body_at(t)
 
     # -- neighbours (sphref.neighbourhood) ---------------------------------------------------
     def neighbourhood(self, fluid: Fluid, t: float) -> Neighbourhood:
@@ -259,62 +322,11 @@ class Solver:
         """Forget the kept neighbourhood (after a reorder: its indices no longer hold)."""
         self.hood = None
 
-    # -- one stage -------------------------------------------------------------------------
+    # -- one stage (Stage) ------------------------------------------------------------------
     def rates(self, fluid: Fluid, t: float, hood: Neighbourhood | None = None,
               shift_from: tuple | None = None) -> Rates:
-        """M, F and G of the fluid at one stage, in two gather passes.
-
-        With ``shift_from = (x0, y0, dt)`` (the corrector of eq. 55, whose step ends at
-        x0 + dt G) also the gradients the particle shift needs (sphref.shifting), summed only
-        for the particles it may move there (:meth:`shift_mask`).
-        """
-        hood = hood or self.neighbourhood(fluid, t)
-        nf, nb, g, ns = fluid.n, hood.nb, hood.ghosts, hood.n_src
-        m, rho, p, u, v, u_visc, v_visc, cs = self.sources.all(fluid, t, hood)
-        sch = self.scheme
-        diff = sch.density if isinstance(sch.density, Diffusion) else None
-        renormalise = diff is not None and diff.renormalised
-        V = m / rho
-        box = self.box.for_pairs()
-        if sch.xsph is not None or renormalise:
-            Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
-                                           nb.index, self.k, box, sch.xsph,
-                                           ns if renormalise else None)
-        if sch.xsph is not None:
-            Gu_all, Gv_all = self.sources.with_ghosts(g, Gu, Gv)
-            if cs is not None and self.cyl.has_virtual:
-                Gk, Hk = self.boundary.corrected(hood, V[:ns], Gu_all, Gv_all, cs)
-                Gu_all, Gv_all = np.concatenate([Gu_all, Gk]), np.concatenate([Gv_all, Hk])
-        else:
-            Gu, Gv, Gu_all, Gv_all = fluid.u, fluid.v, u, v
-        bx, by = sch.body_at(t)
-        vis = sch.viscous
-        viscous = None if vis is None else \
-            (vis.form, vis.mu, self.c0, vis.alpha, vis.beta, u_visc, v_visc)
-        diffusion = None
-        if diff is not None:
-            gx, gy = self.sources.with_ghost_gradient(fluid, g, rho[nf:ns], gx, gy) if renormalise \
-                else (np.zeros(ns),) * 2
-            diffusion = (diff.coef, ns, gx, gy)
-        mask = self.shift_mask(*shift_from, Gu, Gv) if shift_from is not None else None
-        M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
-                                      Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
-                                      viscous, diffusion, mask)
-        extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
-        if extra is not None:
-            Fx += extra[0]
-            Fy += extra[1]
-        return Rates(M, Fx, Fy, Gu, Gv, grads if mask is not None else None, mask)
-
-    def shift_mask(self, x0: np.ndarray, y0: np.ndarray, dt: float, Gu: np.ndarray,
-                   Gv: np.ndarray) -> np.ndarray:
-        """The fluid particles the shift may move at the end of the step: every one, or with
-        ``shifting_region = cylinder`` those within SHIFT_REACH dx of the cylinder at their new
-        positions x0 + dt G (eq. 55, computed as the step computes them)."""
-        if self.scheme.shifting.near_cylinder and self.cyl is not None:
-            return self.cyl.signed_distance(x0 + dt * Gu, y0 + dt * Gv) < \
-                SHIFT_REACH * self.cyl.dx
-        return np.ones(len(x0), dtype=np.bool_)
+        """M, F and G of the fluid at one stage (:meth:`Stage.rates`)."""
+        return self.stage.rates(fluid, t, hood or self.neighbourhood(fluid, t), shift_from)
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check."""

@@ -23,8 +23,10 @@ class RunRecord:
     """The outputs of one run: rows kept in memory for the result, written to ``run_dir``
     (None: nothing on disk) at each output time and when the run stops."""
 
-    def __init__(self, scene, solver, run_dir: Path | None, params_hash: str):
+    def __init__(self, scene, solver, run_dir: Path | None, params_hash: str, output_dt: float,
+                 series_dt: float):
         self.scene, self.solver = scene, solver
+        self.output_dt, self.series_dt = output_dt, series_dt
         self.dir = RunDirectory(run_dir, params_hash) if run_dir else None
         self.cylinder_series = CylinderSeries(scene.name, solver) \
             if scene.cylinder is not None else None
@@ -37,11 +39,12 @@ class RunRecord:
         if self.cylinder_series is not None:   # the same for cylinder_pressure.csv
             self.cylinder_series.frames, self.cylinder_series.all_frames = [], []
 
-    def start(self, declared: dict, resolved: dict, output_dt: float, force: bool) -> None:
+    def start(self, declared: dict, resolved: dict, force: bool) -> None:
         """Create the run directory (``RunDirectory.create``: what --force may replace); warn
         when the snapshot schedule would fill more than a few GB of it."""
         sc = self.scene
         self.dir.create(sc, declared, resolved, force)
+        output_dt = self.output_dt
         count = int(sc.t_end / output_dt) + 2        # the outputs and the end
         size = count * sc.fluid.n * SNAPSHOT_BYTES_PER_PARTICLE
         if size > SNAPSHOT_WARN_BYTES:
@@ -49,6 +52,24 @@ class RunRecord:
                           f"t_end={sc.t_end:g} s: {count} of {sc.fluid.n} particles) will "
                           f"write about {size / 1e9:.1f} GB to {self.dir.path}; a larger "
                           f"output_dt writes less", RuntimeWarning, stacklevel=3)
+
+    def unlock(self) -> None:
+        if self.dir is not None:
+            self.dir.release_lock()
+
+    def due(self, fluid: Fluid, pos: Clock, dt: float, at_end: bool) -> None:
+        """The series row and the output (snapshot and checkpoint) due at ``pos`` (every
+        series_dt and output_dt, and at the end); moves ``pos``'s schedule on."""
+        due = pos.t >= pos.next_series - 1e-12
+        if due or at_end:
+            self.row(fluid, pos.t, pos.step, dt)
+            pos.next_series += self.series_dt if due else 0.0
+        due = pos.t >= pos.next_output - 1e-12
+        if due or at_end:
+            pos.next_output += self.output_dt if due else 0.0
+            self.output(fluid, pos.t, pos.step, pos.snapshot,
+                        self.solver.stamp(pos, snapshot=pos.snapshot + 1))
+            pos.snapshot += 1
 
     # -- rows ---------------------------------------------------------------------------------
     def row(self, fluid: Fluid, t: float, step: int, dt: float) -> None:

@@ -84,21 +84,21 @@ class Runner:
         self.solver = Solver(scene)
         self.guard = Guard(scene, self.solver.rho0, float(scene.params["density_band"]))
         self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
-        self.record = RunRecord(scene, self.solver, run_dir, self.params_hash)
+        s = scene.params
+        self.output_dt = float(s["output_dt"])
+        self.record = RunRecord(scene, self.solver, run_dir, self.params_hash, self.output_dt,
+                                float(s["series_dt"]))
         self.dir = self.record.dir
         self.run_dir = self.dir.path if self.dir is not None else None
-        s = scene.params
         self.time_step = TimeStep(scene, self.solver.scheme)   # time_step(fluid) -> dt
         self.reorder_every = int(s["reorder_every"])
-        self.output_dt = float(s["output_dt"])
-        self.series_dt = float(s["series_dt"])
         self.threads = int(s["threads"]) if s["threads"] != AUTO else \
             (1 if scene.fluid.n < PARALLEL_FROM else numba.config.NUMBA_NUM_THREADS)
 
     def start(self, force: bool = False) -> None:
         """Create the run directory (``RunRecord.start``)."""
         self.record.start(declared_params(self.scene), resolved_values(self.scene, self.solver),
-                          self.output_dt, force)
+                          force)
 
     # -- the loop ----------------------------------------------------------------------------
     def run(self, t_end: float | None = None, fluid: Fluid | None = None,
@@ -125,7 +125,7 @@ class Runner:
                 if interrupt.pressed:
                     raise KeyboardInterrupt
                 at_end = pos.t >= t_end - 1e-12
-                self.record_due(fluid, pos, dt, at_end)
+                rec.due(fluid, pos, dt, at_end)
                 if at_end:
                     break
                 dt = self.time_step(fluid)
@@ -156,27 +156,13 @@ class Runner:
             numba.set_num_threads(threads_before)
             if bar is not None:
                 tick(bar, pos, t_end, dt, close=True)
-            self.release_lock()
+            rec.unlock()
         wall = time.perf_counter() - wall0
         rec.status(state="finished", t=pos.t, step=pos.step, wall_s=wall)
         series, pressure = rec.collected()
         if carry is None:
             carry = (fluid, self.solver.stamp(pos))
         return RunResult(fluid, pos.t, pos.step, series, wall, dt, carry[1], pressure, carry[0])
-
-    def record_due(self, fluid: Fluid, pos: Clock, dt: float, at_end: bool) -> None:
-        """The series row and the output (snapshot and checkpoint) due at ``pos``; moves its
-        schedule on."""
-        due = pos.t >= pos.next_series - 1e-12
-        if due or at_end:
-            self.record.row(fluid, pos.t, pos.step, dt)
-            pos.next_series += self.series_dt if due else 0.0
-        due = pos.t >= pos.next_output - 1e-12
-        if due or at_end:
-            pos.next_output += self.output_dt if due else 0.0
-            self.record.output(fluid, pos.t, pos.step, pos.snapshot,
-                               self.solver.stamp(pos, snapshot=pos.snapshot + 1))
-            pos.snapshot += 1
 
     def advance(self, fluid: Fluid, t: float, step: int, dt: float) -> Fluid:
         """One step of eqs. (54)-(55) from (t, step), checked, with eq. (53) and the reorder
@@ -193,13 +179,11 @@ class Runner:
     def land(self, fluid: Fluid, clock: Clock, t_end: float) -> Fluid:
         """The shortened last step onto t_end exactly, and the run's end outputs there.
 
-        Series, snapshot and status say t_end. The run's own trajectory stays the sequence of
-        full steps: the checkpoint holds the state of the last full step (its clock carries
-        ``end_t``), and the solver's kept list and counters are put back as they were before
-        the shortened step, so that extending the run (``resume --t-end``, or
-        ``runner.run(t2, result.carry, result.clock)``) gives the bits of a run straight to the
-        later time; the rows of the shortened step (its step number is past the checkpoint's)
-        are dropped on resume, as every row after a checkpoint is.
+        Series, snapshot and status say t_end; the checkpoint keeps the last full step (its
+        clock carries ``end_t``) and the solver's counters and list are put back, so that an
+        extension (``resume --t-end``, ``runner.run(t2, result.carry, result.clock)``) has the
+        bits of a run straight to the later time (the shortened step's rows are dropped on
+        resume, as every row after a checkpoint is).
         """
         kept_state = self.solver.mutable_state()
         landed = self.advance(fluid, clock.t, clock.step, t_end - clock.t)
@@ -208,7 +192,7 @@ class Runner:
         self.record.landing(landed, t_end, clock.step + 1, clock.snapshot, fluid, clock)
         return landed
 
-    # -- guard and lock -----------------------------------------------------------------------
+    # -- guard -----------------------------------------------------------------------
     def _check_initial(self, fluid: Fluid) -> None:
         """A state that fails the guard before any step is a settings error, not an
         instability: no last_good state is written."""
@@ -219,14 +203,6 @@ class Runner:
             raise ValueError(f"the initial state of {self.scene.name} is invalid before any "
                              f"step ({str(err).split(': ', 1)[-1]}): check the settings; no "
                              f"last_good state was written") from None
-
-    def hold_lock(self) -> None:
-        if self.dir is not None:
-            self.dir.hold_lock()
-
-    def release_lock(self) -> None:
-        if self.dir is not None:
-            self.dir.release_lock()
 
 
 def progress_bar(name: str, t: float, t_end: float):
@@ -289,6 +265,6 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
         raise RunComplete(f"the run in {run_dir} is complete at t = {reached:.6g} s; "
                           f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
-    runner.hold_lock()
+    runner.dir.hold_lock()
     runner.dir.drop_after(int(clock.step))   # the resumed run writes those rows again
     return runner.run(t_end, fluid, clock, progress)

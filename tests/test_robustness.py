@@ -341,10 +341,10 @@ def test_a_snapshot_schedule_of_gigabytes_is_warned_of_before_the_run(tmp_path, 
     r = Runner(sc, tmp_path / "run")
     with pytest.warns(RuntimeWarning, match=r"will write about 2\.\d GB.*output_dt"):
         r.start()
-    r.release_lock()
+    r.record.unlock()
     quiet = Runner(build_scene("dam_break", {"dx": 0.0146}), tmp_path / "small")
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("error")         # the default schedule warns of nothing
         quiet.start()
-    quiet.release_lock()
+    quiet.record.unlock()
