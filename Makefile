@@ -37,7 +37,7 @@ verify-quick: $(STAMP)   ## the coarse tier
 	$(PY) -m verification --tier quick --out reports/verification-quick --workers $(WORKERS)
 
 validate: $(STAMP)       ## the flume's validation studies, writing reports/validation/
-	$(PY) -m validation
+	$(PY) -m validation --workers $(WORKERS)
 
 regression: $(STAMP)     ## quick tier compared with reports/baseline/ (fails on a worsened metric)
 	$(PY) -m verification --tier quick --no-reports --compare-baseline

@@ -33,10 +33,8 @@ KO_Z = np.array([1.000, 1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624])
 
 
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+    from sphref.plots import pyplot
+    return pyplot()
 
 
 def case_table(name: str, metric: str, where: dict) -> pd.DataFrame:

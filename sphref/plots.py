@@ -9,7 +9,9 @@ import pandas as pd
 from . import io
 
 
-def _plt():
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (figures to files, no display): the one set-up
+    of every figure sphref, its verification, validation and benchmarks write."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -46,7 +48,7 @@ def plot_snapshots(run_dir: Path, max_panels: int = 6, arrows: int = 40) -> Path
     snaps = pd.read_csv(index)
     snaps = snaps[snaps["file"] != "last_good"].drop_duplicates("file", keep="last")
     pick = np.unique(np.linspace(0, len(snaps) - 1, min(max_panels, len(snaps))).round().astype(int))
-    plt = _plt()
+    plt = pyplot()
     data = [io.read_snapshot(run_dir / io.SNAPSHOT_DIR / f"{snaps.iloc[i]['file']}.npz")
             for i in pick]
     xs = np.concatenate([d["x"] for d in data])
@@ -98,7 +100,7 @@ def plot_series(run_dir: Path) -> Path | None:
         return None
     s = pd.read_csv(path)
     cols = [c for c in s.columns if c not in ("t", "step")]
-    plt = _plt()
+    plt = pyplot()
     ncol = 3
     nrow = int(np.ceil(len(cols) / ncol))
     fig, axes = plt.subplots(nrow, ncol, figsize=(13, 2.6 * nrow), squeeze=False, sharex=True)
@@ -126,7 +128,7 @@ def plot_generator(run_dir: Path) -> Path | None:
     s = pd.read_csv(path)
     if "piston_u" not in s:
         return None
-    plt = _plt()
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     a1.plot(s["t"], s["piston_u"], "b-")
     a1.set_ylabel("v_g [m/s]  (eq. 48)")
@@ -154,7 +156,7 @@ def plot_cylinder_pressure(run_dir: Path, n_lines: int = 6) -> Path | None:
     theta = np.sort(table["theta_deg"].unique())
     grid = table.pivot_table(index="t", columns="theta_deg", values="p").reindex(index=times,
                                                                                    columns=theta)
-    plt = _plt()
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 4.6))
     pick = times[np.unique(np.linspace(0, times.size - 1, n_lines).round().astype(int))]
     for t in pick:
@@ -187,7 +189,7 @@ def plot_force_and_gauges(run_dir: Path) -> Path | None:
     has_force = "cylinder_fx" in s
     if not gauges and not has_force:
         return None
-    plt = _plt()
+    plt = pyplot()
     n = int(has_force) + int(bool(gauges))
     fig, axes = plt.subplots(n, 1, figsize=(8, 3.2 * n), sharex=True, squeeze=False)
     row = 0

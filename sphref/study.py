@@ -486,9 +486,8 @@ def write_report(study: Study) -> Path:
 
 
 def _plot(study: Study, table: pd.DataFrame) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .plots import pyplot
+    plt = pyplot()
     x, y, hue = study.report["x"], study.report["y"], study.report.get("hue")
     fig, ax = plt.subplots(figsize=(6, 4))
     groups = table.groupby(hue) if hue else [(None, table)]

@@ -1,20 +1,45 @@
-"""The validation studies' own arithmetic: verdicts and comparisons on made-up tables."""
+"""The validation studies' own arithmetic and harness: verdicts and comparisons on made-up
+tables, and one tiny declared study run end to end."""
+import math
+
 import numpy as np
 import pandas as pd
 
-from validation.studies import _difference, long_wave_elevation, preset_verdict
 from sphref.generator import Piston
+from validation.harness import (DEVIATES, FAIL, NOT_JUDGED, PASS, Check, Study, flume_settings,
+                                judge, run_study)
+from validation.studies import (STUDIES, _difference, density_rise, long_wave_elevation,
+                                observed_order)
 
 
-def test_preset_verdict_counts_the_rise_over_the_density_at_rest():
+def test_density_rise_counts_the_rise_over_the_density_at_rest():
     df = pd.DataFrame([{"preset": "a", "failure": "", "rho_max_over_rho0_t0": 1.23,
                         "rho_max_over_rho0": 1.23 * 1.009},
                        {"preset": "b", "failure": "", "rho_max_over_rho0_t0": 1.01,
                         "rho_max_over_rho0": 1.01 * 1.011},
                        {"preset": "c", "failure": "unstable", "rho_max_over_rho0_t0": 1.01,
                         "rho_max_over_rho0": 1.01}])
-    assert preset_verdict(df) == ("a: PASS (max rho +0.9 %) / b: FAIL (max rho +1.1 %) / "
-                                  "c: FAIL (max rho +0.0 %)")
+    assert density_rise("a")(df) == (True, "max rho +0.90 % over t = 0")
+    assert density_rise("b")(df)[0] is False
+    assert density_rise("c")(df) == (False, "max rho +0.00 % over t = 0 (stopped early)")
+
+
+def test_a_study_is_judged_pass_deviates_fail_or_not_judged():
+    df = pd.DataFrame({"x": [1.0, 2.0]})
+    holds = Check("x below 3", lambda d: (bool((d["x"] < 3).all()), "max 2"), "r")
+    misses = Check("x below 1.5", lambda d: (bool((d["x"] < 1.5).all()), "max 2"), "r")
+    known = Check("x below 1.5", misses.test, "explained", deviation=True)
+    lacks = Check("y below 1", lambda d: (bool((d["y"] < 1).all()), ""), "r")
+    study = lambda *checks: Study("s", "req", lambda q: [], lambda o: df,   # noqa: E731
+                                  lambda q, o: "", checks)
+    assert judge(study(holds), df)[0] == PASS
+    assert judge(study(holds, known), df)[0] == DEVIATES
+    assert judge(study(holds, known, misses), df)[0] == FAIL
+    verdict, lines = judge(study(lacks), df)         # a column a failed run lacks: FAIL
+    assert verdict == FAIL and "not measurable" in lines[0]
+    assert judge(study(), df) == (NOT_JUDGED, [])
+    assert STUDIES["figures"].checks == () and all(s.checks for n, s in STUDIES.items()
+                                                   if n != "figures")
 
 
 def test_difference_is_taken_over_the_time_both_runs_reached():
@@ -22,6 +47,12 @@ def test_difference_is_taken_over_the_time_both_runs_reached():
     a = pd.DataFrame({"t": t, "f": np.sin(t)})
     b = pd.DataFrame({"t": t[t <= 1.0], "f": np.sin(t[t <= 1.0]) + 0.5})   # stopped at 1 s
     assert abs(_difference(a, b, "f") - 0.5) < 1e-12
+
+
+def test_observed_order_recovers_a_known_power_on_unequal_rungs():
+    r = np.array([8.0, 11.0, 14.0])
+    assert abs(observed_order(r, 3.0 + 5.0 * (1.0 / r) ** 1.7) - 1.7) < 1e-9
+    assert math.isnan(observed_order(r, np.array([1.0, 2.0, 1.5])))      # not monotone
 
 
 def test_long_wave_elevation_is_zero_before_arrival_and_d_am_over_c_on_the_plateau():
@@ -32,3 +63,20 @@ def test_long_wave_elevation_is_zero_before_arrival_and_d_am_over_c_on_the_plate
     plateau = long_wave_elevation(np.array([x / c + 0.5]), x, p, d, g)
     assert np.all(before == 0.0)
     assert abs(plateau[0] - d * 0.1 / c) < 1e-12
+
+
+def test_a_tiny_declared_study_runs_the_flume_and_reads_its_settings(tmp_path):
+    """One coarse flume run through the harness: the table's numbers come from the run, the
+    flume's dimensions from its settings, and a run that cannot finish is a FAIL, not a crash."""
+    def table(outs):
+        o = outs[0]
+        return pd.DataFrame([{"t_reached": float(o.series["t"].max()), "failure": o.failure,
+                              "depth": o.settings["depth"], "n": o.n_fluid}])
+    runs = lambda quick: [{"dx": 0.05, "cylinder": "none", "t_end": 0.01,   # noqa: E731
+                           "series_dt": 0.005, "output_dt": 10.0}]
+    finished = Check("finished", lambda d: (bool(d["t_reached"].iloc[0] >= 0.01 - 1e-12), ""),
+                     "r")
+    j = run_study(Study("tiny", "req", runs, table, lambda q, o: "c", (finished,)), True,
+                  tmp_path)
+    assert j.verdict == PASS and j.table["depth"].iloc[0] == flume_settings()["depth"]
+    assert j.table["n"].iloc[0] > 0 and j.table["failure"].iloc[0] == ""

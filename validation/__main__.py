@@ -1,4 +1,5 @@
-"""``python -m validation [--study NAME ...] [--quick]``: run the studies, write reports/validation/."""
+"""``python -m validation [--study NAME ...] [--quick] [--workers N] [--scheduler ADDRESS]``:
+run the studies, write reports/validation/; exits 1 when a study FAILs."""
 from __future__ import annotations
 
 import argparse
@@ -7,51 +8,68 @@ from pathlib import Path
 
 from sphref.provenance import markdown_table, provenance
 
+from .harness import FAIL, Judged, run_study
 from .studies import STUDIES
 
 OUT = Path(__file__).resolve().parent.parent / "reports" / "validation"
 
 
-def write(name: str, res: dict, out: Path) -> None:
-    prov = provenance()
-    res["table"].to_csv(out / f"{name}.csv", index=False)
+def write(j: Judged, quick: bool, out: Path) -> None:
+    prov, name = provenance(), j.study.name
+    j.table.to_csv(out / f"{name}.csv", index=False)
     text = [f"# Validation: {name}", "",
-            f"*commit* {prov['commit']} · {prov['date']} · numpy {prov['numpy']}, numba {prov['numba']}",
-            "", f"**Requirement.** {res['requirement']}", "",
-            f"**Conditions.** {res['conditions']}", "", f"**Verdict.** {res['verdict']}", "",
-            markdown_table(res["table"], 4), ""] + [f"![{f}]({f})" for f in res["figures"]] + [""]
+            f"*commit* {prov['commit']} · {prov['date']} · numpy {prov['numpy']}, numba "
+            f"{prov['numba']} · {'quick' if quick else 'full'} · {j.wall_s:.0f} s", "",
+            f"**Requirement.** {j.study.requirement}", "",
+            f"**Conditions.** {j.conditions}", "", f"**Verdict: {j.verdict}**", ""]
+    text += [f"- {line}" for line in j.lines] + ([""] if j.lines else [])
+    text += [markdown_table(j.table, 4), ""] + [f"![{f}]({f})" for f in j.figures] + [""]
     (out / f"{name}.md").write_text("\n".join(text))
-    (out / f"{name}.json").write_text(json.dumps({"study": name, "verdict": res["verdict"],
-                                                  "requirement": res["requirement"], **prov},
-                                                 indent=1))
+    (out / f"{name}.json").write_text(json.dumps(
+        {"study": name, "verdict": j.verdict, "checks": j.lines, "quick": quick,
+         "requirement": j.study.requirement, **prov}, indent=1))
 
 
 def summary(out: Path) -> None:
     rows = []
     for f in sorted(out.glob("*.json")):
         d = json.loads(f.read_text())
-        rows.append(f"| [{d['study']}]({d['study']}.md) | {d['verdict']} | {d['requirement']} | "
-                    f"{d['commit']} |")
+        if "study" not in d:
+            continue
+        tier = "quick" if d.get("quick") else "full" if "quick" in d else "?"
+        rows.append(f"| [{d['study']}]({d['study']}.md) | {d['verdict']} | {tier} | "
+                    f"{d['requirement']} | {d['commit']} |")
     (out / "README.md").write_text("\n".join(
         ["# Validation summary", "", "Written by `make validate` (`python -m validation`).", "",
-         "| study | verdict | requirement | commit |", "|---|---|---|---|"] + rows + [""]))
+         "| study | verdict | tier | requirement | commit |", "|---|---|---|---|---|"] + rows
+        + [""]))
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m validation", description=__doc__)
     ap.add_argument("--study", action="append", choices=sorted(STUDIES))
     ap.add_argument("--quick", action="store_true", help="fewer amplitudes and resolutions")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="local worker processes for the runs (1: in this process)")
+    ap.add_argument("--scheduler", default=None, help="a running Dask scheduler, tcp://HOST:PORT")
     ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    failed = []
     for name in args.study or list(STUDIES):
         print(f"validation: {name} ...", flush=True)
-        res = STUDIES[name](args.quick, out)
-        write(name, res, out)
-        print(f"validation: {name}: {res['verdict']}", flush=True)
+        j = run_study(STUDIES[name], args.quick, out, args.workers, args.scheduler)
+        write(j, args.quick, out)
+        print(f"validation: {name}: {j.verdict}", flush=True)
+        for line in j.lines:
+            print(f"  {line}", flush=True)
+        if j.verdict == FAIL:
+            failed.append(name)
     summary(out)
-    return 0
+    if failed:
+        print(f"validation: FAIL in {', '.join(failed)}", flush=True)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -83,9 +83,8 @@ def main(argv=None) -> int:
         series[run.name] = (row["D/dx"], s)
     df = pd.DataFrame(rows)
     args.out.mkdir(parents=True, exist_ok=True)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sphref.plots import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
     for name, (n, s) in series.items():
         axes[0].plot(s["t"], s["cylinder_fx"], label=f"D/dx = {n}")

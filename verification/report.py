@@ -33,9 +33,8 @@ def _has_tabulate() -> bool:
 
 def plot_case(res: Result, path: Path) -> None:
     """Error against resolution (with reference slopes) and error against wall time."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sphref.plots import pyplot
+    plt = pyplot()
 
     case, df = res.case, res.table
     sel = df

@@ -162,9 +162,8 @@ def _findings(scene_name):
 
 def _profile_plot(scene_name, exact, u_ref):
     def plot(res, outdir):
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from sphref.plots import pyplot
+        plt = pyplot()
         n = int(res.table["resolution"].max())
         fig, axes = plt.subplots(1, len(FORMS), figsize=(4.2 * len(FORMS), 4.2), sharey=True)
         yy = np.linspace(0.0, L, 201)

@@ -151,9 +151,8 @@ def findings(df):
 
 
 def plot_profiles(res, outdir):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sphref.plots import pyplot
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
     for ax, m in zip(axes, METHODS):
         for _, _, n, (y, p, p_wc) in sorted(res.records_where(m, sound_speed="rule",

@@ -351,9 +351,8 @@ def _findings(df):
 
 
 def _plots(res, outdir):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sphref.plots import pyplot
+    plt = pyplot()
     paths = []
     dyn = res.table[res.table["v_test"] == "dynamic"]
     if dyn.empty:

@@ -92,9 +92,8 @@ def _findings(df):
 
 
 def _plot(res, outdir):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from sphref.plots import pyplot
+    plt = pyplot()
     n = int(res.table["resolution"].max())
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     for ax, bg in zip(axes, (0.0, 1.0)):
