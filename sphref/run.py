@@ -69,7 +69,8 @@ def resolved_values(scene, solver: Solver) -> dict:
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
             "active_terms": solver.scheme.terms(),
             **({"cylinder_centre_m": [scene.cylinder.xc, scene.cylinder.yc],
-                "cylinder_radius_m": scene.cylinder.a} if scene.cylinder is not None else {})}
+                "cylinder_radius_m": scene.cylinder.a} if scene.cylinder is not None else {}),
+            **({"gauges_x_m": list(scene.gauges)} if scene.gauges else {})}
 
 
 class Runner:

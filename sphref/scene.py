@@ -244,6 +244,7 @@ class Scene:
     cylinder: Any = None                  # sphref.cylinder.Cylinder, or None
     forcing: Any = None                   # what drives it: a momentum.StreamRamp, a generator.Piston
     notes: list = field(default_factory=list)   # the scene's own set-up in words (scene.toml)
+    gauges: tuple = ()                    # x of the wave gauges [m] (series columns eta_<x>)
 
     @property
     def dx(self) -> float:

@@ -84,3 +84,18 @@ def test_viscous_dam_break_from_the_cli(capsys, tmp_path):
                               "--out", str(out), "--quiet", "--no-plots")
     assert code == 0
     assert "viscosity szmidt2014 mu=0.001 Pa s" in (out / "scene.toml").read_text()
+
+
+def test_scene_toml_holds_the_resolved_geometry(tmp_path):
+    """Plots read the cylinder and the gauges from scene.toml's [resolved], never guess them
+    from parameter names (issue 12, item 3)."""
+    from sphref import io
+    from sphref.run import Runner
+    from sphref.scenes import build_scene
+    sc = build_scene("cylinder_flume", {"d_over_dx": 8, "gauges": [0.5, 1.25]})
+    runner = Runner(sc, tmp_path / "run")
+    runner.start()
+    runner.record.unlock()
+    res = io.read_scene(tmp_path / "run")["resolved"]
+    assert res["cylinder_centre_m"] == [sc.cylinder.xc, sc.cylinder.yc]
+    assert res["cylinder_radius_m"] == 0.05 and res["gauges_x_m"] == [0.5, 1.25]

@@ -128,4 +128,4 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     return Scene("cylinder_flume", params, fluid, kernel, walls,
                    domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth),
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
-                   diagnostics=diagnostics, cylinder=cyl, forcing=piston)
+                   diagnostics=diagnostics, cylinder=cyl, forcing=piston, gauges=gauges)
