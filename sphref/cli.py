@@ -100,7 +100,7 @@ def cmd_plot(args) -> int:
 def cmd_resume(args) -> int:
     from .run import RunComplete, resume
     try:
-        res = resume(Path(args.dir), args.t_end, progress=not args.quiet)
+        res = resume(Path(args.dir), args.t_end, progress=not args.quiet, threads=args.threads)
     except RunComplete as done:
         print(f"sphref: {done}")
         return 0
@@ -151,6 +151,9 @@ def main(argv=None) -> int:
     c.add_argument("dir")
     c.add_argument("--t-end", type=float, help="new end time [s]")
     c.add_argument("--quiet", action="store_true")
+    c.add_argument("--threads", type=int, default=None,
+                   help="threads for this continuation (the results do not depend on "
+                        "it; scene.toml keeps its setting)")
     c.set_defaults(func=cmd_resume)
     st = sub.add_parser("study", help="a declared sweep of runs (run, status, report)")
     st.add_argument("action", choices=("run", "status", "report"))

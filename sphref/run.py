@@ -240,8 +240,10 @@ class CtrlC:
             signal.signal(signal.SIGINT, self.old)
 
 
-def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> RunResult:
-    """Continue a run from its checkpoint (same bits as an uninterrupted run)."""
+def resume(run_dir: Path, t_end: float | None = None, progress: bool = True,
+           threads: int | None = None) -> RunResult:
+    """Continue a run from its checkpoint (same bits as an uninterrupted run); ``threads``
+    changes the thread count of this continuation only (the bits do not depend on it)."""
     run_dir = Path(run_dir)
     doc = io.read_scene(run_dir)
     scene = build_scene(doc["scene"]["name"], doc["parameters"])
@@ -266,6 +268,10 @@ def resume(run_dir: Path, t_end: float | None = None, progress: bool = True) -> 
         raise RunComplete(f"the run in {run_dir} is complete at t = {reached:.6g} s; "
                           f"nothing was changed (give a later --t-end to continue it)")
     runner = Runner(scene, run_dir)
+    if threads is not None:
+        if threads < 1:
+            raise ValueError(f"resume --threads {threads} must be at least 1")
+        runner.threads = int(threads)
     runner.dir.hold_lock()
     runner.dir.drop_after(int(clock.step))   # the resumed run writes those rows again
     return runner.run(t_end, fluid, clock, progress)

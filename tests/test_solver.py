@@ -183,7 +183,7 @@ def test_resume_gives_the_same_bits(tmp_path):
     b = Runner(build_scene("dam_break", {**base, "t_end": 0.03}), tmp_path / "b")
     b.start()
     b.run(progress=False)
-    rb = resume(tmp_path / "b", t_end=0.06, progress=False)
+    rb = resume(tmp_path / "b", t_end=0.06, progress=False, threads=2)   # another thread count
     assert rb.step == ra.step
     for k in ("x", "y", "u", "v", "rho", "pid"):
         assert np.array_equal(getattr(ra.fluid, k), getattr(rb.fluid, k)), k
