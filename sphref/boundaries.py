@@ -37,32 +37,10 @@ class CylinderState:
     p_surface: np.ndarray  # fluid pressure sampled at the boundary points
 
 
-class CylinderBoundary:
-    """A boundary method of the cylinder; subclasses fill in what differs.
-
-    ``solver`` gives the physics (kernel, box, rho0, P0, gamma, body force, viscous form).
-    """
-
-    name = ""
-    layout = "rings"       # rings: virtual particles inside; surface: particles on r = a
-    needs_matrix = False   # the eq. (31) matrix is factorised when the cylinder is made
-
-    def __init__(self, cyl: C.Cylinder, solver):
-        self.cyl, self.sol = cyl, solver
-
-    @property
-    def needs_mirror(self) -> bool:
-        """Whether the fluid is sampled at the virtual particles' mirror points (hood.at_mirror)."""
-        return self.cyl.pressure == "balance"
-
-    @classmethod
-    def describe(cls, s: dict) -> str:
-        """The method's settings in words, for scene.toml's active terms."""
-        return f"pressure {s['cylinder_pressure']}"
-
-    # -- what every method shares ---------------------------------------------------------
-    def volumes(self, hood, rho):
-        return hood.m[:hood.n_src] / rho
+class VirtualPressure:
+    """The virtual particles' pressure choices that every boundary method shares
+    (``cylinder_pressure``: surface, adami, balance) and the fluid pressure sampled at the
+    surface; needs ``self.cyl`` and ``self.sol`` (the solver: kernel, box, rho0, scheme)."""
 
     def surface_pressure(self, hood, V, p, u, v, t):
         """The fluid pressure at the boundary points (``cylinder_sampling``: MLS or Shepard at
@@ -133,6 +111,33 @@ class CylinderBoundary:
     def density(self, p_k):
         s = self.sol
         return tait_density(p_k, s.rho0, s.P0, s.gamma)
+
+
+class CylinderBoundary(VirtualPressure):
+    """A boundary method of the cylinder; subclasses fill in what differs.
+
+    ``solver`` gives the physics (kernel, box, rho0, P0, gamma, body force, viscous form).
+    """
+
+    name = ""
+    layout = "rings"       # rings: virtual particles inside; surface: particles on r = a
+    needs_matrix = False   # the eq. (31) matrix is factorised when the cylinder is made
+
+    def __init__(self, cyl: C.Cylinder, solver):
+        self.cyl, self.sol = cyl, solver
+
+    @property
+    def needs_mirror(self) -> bool:
+        """Whether the fluid is sampled at the virtual particles' mirror points (hood.at_mirror)."""
+        return self.cyl.pressure == "balance"
+
+    @classmethod
+    def describe(cls, s: dict) -> str:
+        """The method's settings in words, for scene.toml's active terms."""
+        return f"pressure {s['cylinder_pressure']}"
+
+    def volumes(self, hood, rho):
+        return hood.m[:hood.n_src] / rho
 
     # -- the interface ----------------------------------------------------------------------
     def state(self, hood, rho, p, u, v, t) -> CylinderState:

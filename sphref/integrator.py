@@ -283,27 +283,18 @@ class Solver:
     def refresh(self, hood: Neighbourhood, fluid: Fluid, t: float) -> Neighbourhood:
         return self.lists.refresh(hood, fluid, t)
 
-    @property
-    def rebuilds(self) -> int:
-        """Lists rebuilt because they went stale (moved > skin/2)."""
-        return self.lists.rebuilds
-
-    @rebuilds.setter
-    def rebuilds(self, n: int) -> None:
-        self.lists.rebuilds = n
-
     def mutable_state(self) -> tuple:
         """What a step changes in the solver itself: the kept list and the counters."""
-        return self.hood, self.reflections, self.rebuilds, self.cylinder_reflections
+        return self.hood, self.reflections, self.lists.rebuilds, self.cylinder_reflections
 
     def restore_state(self, state: tuple) -> None:
-        self.hood, self.reflections, self.rebuilds, self.cylinder_reflections = state
+        self.hood, self.reflections, self.lists.rebuilds, self.cylinder_reflections = state
 
     def stamp(self, clock: Clock, **changes) -> Clock:
         """``clock`` with the counters and the kept neighbour list as they are now: what a
         checkpoint at this state holds."""
         h = self.hood
-        return replace(clock, reflections=self.reflections, rebuilds=self.rebuilds,
+        return replace(clock, reflections=self.reflections, rebuilds=self.lists.rebuilds,
                        cylinder_reflections=self.cylinder_reflections,
                        hood_t=None if h is None else h.t_ref,
                        hood_x=None if h is None else h.x_ref,
@@ -315,7 +306,7 @@ class Solver:
         if clock.hood_t is not None and self.hood is None:   # resumed: the kept list as it was
             self.hood = self.lists.restore(fluid, clock.hood_x, clock.hood_y, clock.hood_t,
                                            float(clock.t))
-        self.rebuilds = int(clock.rebuilds)
+        self.lists.rebuilds = int(clock.rebuilds)
         self.cylinder_reflections = int(clock.cylinder_reflections)
 
     def invalidate(self) -> None:

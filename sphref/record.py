@@ -81,7 +81,7 @@ class RunRecord:
                "max_speed": float(np.sqrt(speed2.max())),
                "rho_min": float(fluid.rho.min()), "rho_max": float(fluid.rho.max()),
                "wall_reflections": self.solver.reflections,
-               "list_rebuilds": self.solver.rebuilds}
+               "list_rebuilds": self.solver.lists.rebuilds}
         if self.scene.diagnostics:
             row.update(self.scene.diagnostics(fluid, t))
         if self.cylinder_series is not None:

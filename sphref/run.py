@@ -121,7 +121,7 @@ class Runner:
         carry = None   # (state, clock) of the last full step when the run lands on t_end
         try:
             if pos.step == 0:
-                self._check_initial(fluid)
+                check_initial(self, fluid)
             while True:
                 if interrupt.pressed:
                     raise KeyboardInterrupt
@@ -193,17 +193,17 @@ class Runner:
         self.record.landing(landed, t_end, clock.step + 1, clock.snapshot, fluid, clock)
         return landed
 
-    # -- guard -----------------------------------------------------------------------
-    def _check_initial(self, fluid: Fluid) -> None:
-        """A state that fails the guard before any step is a settings error, not an
-        instability: no last_good state is written."""
-        try:
-            self.guard.check(fluid, 0, 0.0)
-        except InstabilityError as err:
-            self.record.status(state="invalid", message=str(err))
-            raise ValueError(f"the initial state of {self.scene.name} is invalid before any "
-                             f"step ({str(err).split(': ', 1)[-1]}): check the settings; no "
-                             f"last_good state was written") from None
+
+def check_initial(runner: Runner, fluid: Fluid) -> None:
+    """A state that fails the guard before any step is a settings error, not an instability:
+    ValueError, and no last_good state is written."""
+    try:
+        runner.guard.check(fluid, 0, 0.0)
+    except InstabilityError as err:
+        runner.record.status(state="invalid", message=str(err))
+        raise ValueError(f"the initial state of {runner.scene.name} is invalid before any step "
+                         f"({str(err).split(': ', 1)[-1]}): check the settings; no last_good "
+                         f"state was written") from None
 
 
 def progress_bar(name: str, t: float, t_end: float):

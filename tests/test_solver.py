@@ -218,7 +218,7 @@ def test_kept_neighbour_list_matches_a_fresh_list_every_step():
         fresh.hood = None
         b = fresh.step(b, t, dt)
         t += dt
-    assert kept.rebuilds < 40
+    assert kept.lists.rebuilds < 40
     for k in ("x", "y", "u", "v", "rho"):
         ref = np.abs(getattr(b, k)).max()
         assert np.allclose(getattr(a, k), getattr(b, k), rtol=0, atol=1e-10 * max(ref, 1.0)), k
