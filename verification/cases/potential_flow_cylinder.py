@@ -225,7 +225,7 @@ def measure_dynamic(method: str, n: int) -> dict:
             fluid, carry, clock = res.fluid, res.carry, res.clock   # at the instant; continue
             series.append(res.series)
             rep = runner.solver.cylinder_report(fluid, res.t)
-            p_inf = _far_pressure(fluid, runner.pressure(fluid), cyl.xc, H)
+            p_inf = _far_pressure(fluid, runner.record.pressure(fluid), cyl.xc, H)
             f_inc = stream.f(res.t)
             f_c = float(compressible_forcing(stream, scene.c0, A, [res.t])[0])
             Us = stream.U(res.t) * slow
