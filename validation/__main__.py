@@ -36,11 +36,13 @@ def summary(out: Path) -> None:
         d = json.loads(f.read_text())
         if "study" not in d:
             continue
-        tier = "quick" if d.get("quick") else "full" if "quick" in d else "?"
+        tier = ("quick" if d["quick"] else "full") if "quick" in d else "not recorded"
         rows.append(f"| [{d['study']}]({d['study']}.md) | {d['verdict']} | {tier} | "
                     f"{d['requirement']} | {d['commit']} |")
     (out / "README.md").write_text("\n".join(
-        ["# Validation summary", "", "Written by `make validate` (`python -m validation`).", "",
+        ["# Validation summary", "", "Written by `make validate` (`python -m validation`); each "
+         "row names the commit its study last ran at (`python -m validation --study NAME` "
+         "reruns one).", "",
          "| study | verdict | tier | requirement | commit |", "|---|---|---|---|---|"] + rows
         + [""]))
 
