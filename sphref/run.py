@@ -9,7 +9,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numba
-import numpy as np
 import pandas as pd
 
 from . import io
