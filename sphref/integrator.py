@@ -1,7 +1,7 @@
 """The time step: rates of eq. (49) from the neighbour sums, and the predictor-corrector (54)-(55).
 
 A step builds the mirror particles of the walls and the neighbour list of the fluid among
-fluid and ghosts once (with a skin, ``sphref.neighbourhood``); each stage (:meth:`Solver.rates`)
+fluid and ghosts once (with a skin, ``sphref.neighbourhood``); each stage (:meth:`Stage.rates`)
 then makes two gather passes over it:
 
 1. ``velocity_pass``: the corrected velocity G of eq. (52), and the renormalised density
@@ -27,8 +27,8 @@ import numpy as np
 from numba import njit, prange
 
 from . import cylinder as cyl_mod
-from .clock import Clock
 from .boundaries import make_boundary
+from .clock import Clock
 from .continuity import continuity_term, reinitialise_density
 from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradient
 from .kernels import kernel_wf
