@@ -20,7 +20,7 @@ from .record import RunRecord
 from .scheme import Reinit
 from .scene import AUTO
 from .scenes import build_scene, declared_params
-from .timestep import TimeStep, stability_limits
+from .timestep import TimeStep
 
 
 PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
@@ -58,11 +58,10 @@ class RunResult:
             self.carry = self.fluid
 
 
-def resolved_values(scene, solver: Solver) -> dict:
+def resolved_values(scene, solver: Solver, time_step: TimeStep) -> dict:
     s = scene.params
     h = scene.kernel.h
-    limits = stability_limits(h, scene.c0, scene.u_max, solver.scheme.body_magnitude,
-                              solver.scheme.nu, s["cfl"])
+    limits = time_step.limits(scene.u_max)
     return {"c0_m_s": scene.c0, "P0_Pa": scene.P0, "h_m": h, "support_m": scene.kernel.support,
             "n_fluid": scene.fluid.n, "dt": s["dt"] if s["dt"] != AUTO else "automatic",
             "dt_limits_s": {k: v for k, v in limits.items() if math.isfinite(v)},
@@ -85,9 +84,8 @@ class Runner:
         self.guard = Guard(scene, self.solver.rho0, float(scene.params["density_band"]))
         self.params_hash = io.params_hash(declared_params(scene))  # checked on resume
         s = scene.params
-        self.output_dt = float(s["output_dt"])
-        self.record = RunRecord(scene, self.solver, run_dir, self.params_hash, self.output_dt,
-                                float(s["series_dt"]))
+        self.record = RunRecord(scene, self.solver, run_dir, self.params_hash,
+                                float(s["output_dt"]), float(s["series_dt"]))
         self.dir = self.record.dir
         self.run_dir = self.dir.path if self.dir is not None else None
         self.time_step = TimeStep(scene, self.solver.scheme)   # time_step(fluid) -> dt
@@ -97,8 +95,8 @@ class Runner:
 
     def start(self, force: bool = False) -> None:
         """Create the run directory (``RunRecord.start``)."""
-        self.record.start(declared_params(self.scene), resolved_values(self.scene, self.solver),
-                          force)
+        self.record.start(declared_params(self.scene),
+                          resolved_values(self.scene, self.solver, self.time_step), force)
 
     # -- the loop ----------------------------------------------------------------------------
     def run(self, t_end: float | None = None, fluid: Fluid | None = None,

@@ -100,7 +100,6 @@ class Study:
     conditions: Callable[[bool, list[Outcome]], str]
     checks: tuple[Check, ...] = ()
     plot: Callable[[list[Outcome], pd.DataFrame, Path], list[str]] | None = None
-    table: Callable[[], pd.DataFrame] | None = None          # a study without runs
 
 
 @dataclass
@@ -136,7 +135,7 @@ def run_study(study: Study, quick: bool, out: Path, workers: int = 1,
     """Run a study's flume runs (through the executor), analyse, plot and judge them."""
     from sphref.executor import run_tasks
     t0 = time.perf_counter()
-    runs = study.runs(quick) if study.table is None else []
+    runs = study.runs(quick)                 # none: the table is the analysis alone
     outcomes: list = [None] * len(runs)
 
     def keep(i, result):
@@ -146,7 +145,7 @@ def run_study(study: Study, quick: bool, out: Path, workers: int = 1,
     if runs:
         run_tasks(flume_outcome, [(ov,) for ov in runs], keep, workers, scheduler,
                   name=f"validation-{study.name}")
-    table = study.table() if study.table is not None else study.analyse(outcomes)
+    table = study.analyse(outcomes)
     verdict, lines = judge(study, table)
     figures = study.plot(outcomes, table, out) if study.plot is not None else []
     return Judged(study, table, verdict, lines, figures, study.conditions(quick, outcomes),

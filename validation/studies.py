@@ -455,10 +455,10 @@ PAPER_FIGURES = [
 FIGURES = Study(
     "figures",
     requirement="the run's figures shall show what the paper's text says of Figs. 5-9",
-    runs=lambda quick: [], analyse=lambda outs: pd.DataFrame(), conditions=lambda q, o: (
-        "figures of `make run` (half pulse) and `make run-finite`; see README"),
-    table=lambda: pd.DataFrame(PAPER_FIGURES, columns=["paper figure", "what the paper says",
-                                                       "what sphref's make run shows"]))
+    runs=lambda quick: [],
+    analyse=lambda outs: pd.DataFrame(PAPER_FIGURES, columns=[
+        "paper figure", "what the paper says", "what sphref's make run shows"]),
+    conditions=lambda q, o: "figures of `make run` (half pulse) and `make run-finite`; see README")
 
 
 STUDIES = {s.name: s for s in (WAVE, VISCOUS, PRESET, RESOLUTION, FIGURES)}
