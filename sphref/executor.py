@@ -18,6 +18,18 @@ from typing import Callable, Sequence
 RETRIES = 2
 
 
+def _in_worker(fn: Callable, *task):
+    """One task on a worker: numba's configuration re-read first.  A spawned worker imports
+    the client's main module again (for ``sphref`` and ``python -m`` that imports numba)
+    before the nanny sets its environment, so numba's configuration still holds the machine's
+    thread count; its next compilation would re-read ``NUMBA_NUM_THREADS = 1`` and refuse it
+    once a parallel kernel had started threads.  Read before any kernel runs, the worker keeps
+    one thread."""
+    import numba
+    numba.config.reload_config()
+    return fn(*task)
+
+
 def default_workers() -> int:
     return os.cpu_count() or 1
 
@@ -50,7 +62,7 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], on_result: Callable[[int, ob
     else:
         client = Client(scheduler)
     try:
-        futures = {client.submit(fn, *task, key=f"{name}-{i}-{os.getpid()}", retries=RETRIES,
+        futures = {client.submit(_in_worker, fn, *task, key=f"{name}-{i}-{os.getpid()}", retries=RETRIES,
                                  pure=False): i for i, task in enumerate(tasks)}
         failed = 0
         for fut in as_completed(futures):

@@ -127,3 +127,31 @@ def test_rerun_drops_the_matching_rows_and_runs_them_again(tmp_path):
     assert forget(study, {"dt": "auto", "lattice_jitter": 0.0}) == 1   # auto: stored as 0
     with pytest.raises(ValueError, match="'wobble' is not a setting of scene"):
         forget(study, {"wobble": 1})
+
+
+PROBE = '''
+import numba                     # the main module imports numba, as `sphref` and `python -m` do
+from sphref.executor import run_tasks
+
+
+def threads(i):
+    import numba
+    return numba.config.NUMBA_NUM_THREADS
+
+
+if __name__ == "__main__":
+    got = []
+    run_tasks(threads, [(i,) for i in range(4)], lambda i, r: got.append(r), 2)
+    print(got)
+'''
+
+
+def test_a_worker_keeps_one_numba_thread_when_the_main_module_imports_numba(tmp_path):
+    # A spawned worker re-imports the main module before the nanny sets NUMBA_NUM_THREADS = 1:
+    # numba's configuration then held the machine's thread count, and the next compilation
+    # after a parallel kernel refused the change (every run of a fresh clone's study failed).
+    script = tmp_path / "probe.py"
+    script.write_text(PROBE)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=120, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[1, 1, 1, 1]"
