@@ -26,10 +26,6 @@ from sphref.provenance import markdown_table
 ROOT = Path(__file__).resolve().parent.parent
 VERIF = ROOT / "reports" / "verification"
 OUT = ROOT / "reports" / "performance"
-# Koshizuka & Oka (1996), surge front z/a against T = t sqrt(2 g / a), as digitised in
-# PySPH 1.0b2 (pysph/examples/db_exp_data.py); the same points `make bench-peers` uses.
-KO_T = np.array([0.0, 0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096])
-KO_Z = np.array([1.000, 1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624])
 
 
 def _plt():
@@ -81,6 +77,7 @@ def machine_state() -> str:
 def dam_break_front(out: Path) -> pd.DataFrame:
     from sphref.run import Runner
     from sphref.scenes import build_scene
+    from sphref.scenes.dam_break import front_error
     a, g, T_end = 0.146, 9.81, 2.5
     rows, fronts = [], {}
     variants = (("xsph 0.5 (paper)", {}), ("xsph off", {"xsph_eps": 0.0}),
@@ -97,8 +94,7 @@ def dam_break_front(out: Path) -> pd.DataFrame:
             T = s["t"].to_numpy() * math.sqrt(2 * g / a)
             z = s["front_over_a"].to_numpy()
             fronts[label, n] = z
-            sel = KO_T <= T_end
-            err = float(np.sqrt(np.mean((np.interp(KO_T[sel], T, z) - KO_Z[sel]) ** 2)))
+            err = front_error(T, z, T_end)
             base = fronts.get((variants[0][0], n))
             rows.append({"method": label, "resolution": n, "wall_s": wall, "cpu_over_wall":
                          cpu / wall, "error": err,

@@ -138,6 +138,8 @@ SOLVER_PARAMS = (
           choices=("rule", "paper")),
     Param("c0", AUTO, "m/s", "explicit sound speed; auto takes it from sound_speed", 0.0, 1e4,
           auto=float),
+    Param("c0_factor", 1.0, "-", "factor on the sound speed however it is set (sound_speed or "
+          "c0), P0 following it (eq. 7): a study's Mach-number axis; 1 leaves it", 0.05, 100.0),
     Param("dt", AUTO, "s", "fixed time step (the paper: 2e-4); auto: the stability limits",
           0.0, 1.0, auto=float),
     Param("force_dt", False, "-", "accept a fixed dt that breaks a stability limit"),

@@ -30,6 +30,18 @@ study its verdict::
     where = { lattice_jitter = 0.0 }
     reason = "a perfect lattice at rest stays at rest"
 
+A method comparison adds a ``[pareto]`` table: the error measure against the cost (``wall_s``,
+``cpu_s`` or a measure), the axis that is the resolution (each method's line runs through its
+rungs) and accuracy levels; the report then names the Pareto front and the fastest run to each
+level (``sphref.pareto``).  A study without checks is NOT JUDGED (a comparison states no
+requirement)::
+
+    [pareto]
+    error = "front_error_over_a"
+    cost = "wall_s"
+    resolution = "dx"
+    levels = [0.25, 0.2, 0.15]
+
 Each run is one task.  Its row in the results table holds the axis values, the full resolved
 settings (JSON) and their hash, the outcome (``finished``, ``unstable`` with the time and the
 reason, or ``error``), the measures, the wall time and the commit.  A run whose hash is already
@@ -135,10 +147,21 @@ def wall_crossings(rec: RunRecord) -> float:
     return n
 
 
+def front_error_over_a(rec: RunRecord) -> float:
+    """The dam break: RMS of the surge front x_front / a against Koshizuka & Oka's (1996)
+    measurements up to T = t sqrt(2 g / a) = 2.5 (``scenes.dam_break.front_error``); NaN for a
+    run that stopped before."""
+    from .scenes.dam_break import front_error
+    s = rec.series
+    if "front_over_a" not in s:
+        raise ValueError("measure 'front_error_over_a' needs the dam break's front_over_a column")
+    return front_error(s["T_sqrt_2g_over_a"].to_numpy(), s["front_over_a"].to_numpy())
+
+
 MEASURES: dict[str, Callable[[RunRecord], float]] = {
     f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
                             speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
-                            wall_crossings)}
+                            wall_crossings, front_error_over_a)}
 
 
 SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}
@@ -197,6 +220,7 @@ class Study:
     checks: tuple = ()
     about: str = ""
     skip: tuple = ()    # partial axis assignments whose combinations are left out
+    pareto: dict = field(default_factory=dict)   # error, cost, resolution, levels
 
     def runs(self) -> list[Run]:
         """The sweep: every combination of the axes, in the order the file lists them, less
@@ -242,10 +266,10 @@ def load_study(path: Path, out: Path | None = None) -> Study:
         raise ValueError(f"study file {path} is missing") from None
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"study file {path} is not valid TOML: {err}") from None
-    unknown = sorted(set(doc) - {"study", "fixed", "axes", "report", "check", "skip"})
+    unknown = sorted(set(doc) - {"study", "fixed", "axes", "report", "check", "skip", "pareto"})
     if unknown:
         raise ValueError(f"study file {path}: unknown table {unknown[0]!r}; allowed: study, "
-                         f"fixed, axes, report, check, skip")
+                         f"fixed, axes, report, check, skip, pareto")
     head = doc.get("study", {})
     for key in ("name", "scene", "measures"):
         if key not in head:
@@ -280,12 +304,34 @@ def load_study(path: Path, out: Path | None = None) -> Study:
             raise ValueError(f"study file {path}: [[skip]] names {bad[0]}={sk[bad[0]]!r}, which "
                              f"is not a value of an axis; axes: {axes}")
     report = doc.get("report", {})
+    pareto = _check_pareto(path, doc.get("pareto", {}), measures, axes)
     where = Path(out) if out is not None else Path(head.get("out", "reports/studies"))
     study = Study(head["name"], head.get("title", head["name"]), head["scene"],
                   doc.get("fixed", {}), axes, measures, where, report, tuple(checks),
-                  head.get("about", ""), skip)
+                  head.get("about", ""), skip, pareto)
     study.runs()            # every combination must be a valid setting: checked now, not later
     return study
+
+
+def _check_pareto(path: Path, pareto: dict, measures: tuple, axes: dict) -> dict:
+    """The ``[pareto]`` table with its defaults; a bad key or name is a clear error."""
+    if not pareto:
+        return {}
+    unknown = sorted(set(pareto) - {"error", "cost", "resolution", "levels"})
+    if unknown:
+        raise ValueError(f"study file {path}: [pareto] key {unknown[0]!r} is unknown; allowed: "
+                         f"error, cost, resolution, levels")
+    out = {"cost": "wall_s", "resolution": None, "levels": [], **pareto}
+    if out.get("error") not in measures:
+        raise ValueError(f"study file {path}: [pareto] error = {out.get('error')!r} must be one "
+                         f"of the study's measures: {', '.join(measures)}")
+    if out["cost"] not in ("wall_s", "cpu_s", *measures):
+        raise ValueError(f"study file {path}: [pareto] cost = {out['cost']!r} must be wall_s, "
+                         f"cpu_s or one of the study's measures")
+    if out["resolution"] is not None and out["resolution"] not in axes:
+        raise ValueError(f"study file {path}: [pareto] resolution = {out['resolution']!r} is not "
+                         f"an axis; axes: {', '.join(axes)}")
+    return out
 
 
 # -- one run: the task ------------------------------------------------------------------------
@@ -422,11 +468,14 @@ def _bar(total: int, name: str):
 # -- verdict and report -----------------------------------------------------------------------
 def judge(study: Study, table: pd.DataFrame) -> tuple[str, list[str]]:
     """PASS when every check holds on its rows, FAIL otherwise; a line per check with the
-    measured figure. A study with runs still missing is INCOMPLETE."""
+    measured figure. A study with runs still missing is INCOMPLETE, one without checks NOT
+    JUDGED."""
     lines, ok = [], True
     _, todo = pending(study)
     if todo:
         return "INCOMPLETE", [f"{len(todo)} of {len(study.runs())} runs not yet run"]
+    if not study.checks:
+        return "NOT JUDGED", ["the study states no requirement (a comparison)"]
     for c in study.checks:
         rows = table
         for k, v in c.where.items():
@@ -479,10 +528,103 @@ def write_report(study: Study) -> Path:
             text.append(f"- run {r['run']}: {r['outcome']}: {r['reason']}")
     study.out.mkdir(parents=True, exist_ok=True)
     if not table.empty and study.report.get("x") and study.report.get("y"):
-        _plot(study, table)
+        (_map_plot if study.report.get("kind") == "map" else _plot)(study, table)
         text += ["", f"![{study.name}]({study.name}.png)"]
+    if not table.empty and study.pareto:
+        text += [""] + _pareto_section(study, table)
     md.write_text("\n".join(text) + "\n")
     return md
+
+
+def _methods(study: Study) -> list[str]:
+    """The axes that name a method: every axis but the resolution."""
+    return [a for a in study.axes if a != study.pareto.get("resolution")]
+
+
+def _pareto_section(study: Study, table: pd.DataFrame) -> list[str]:
+    """The Pareto front of error against cost and the fastest run to each accuracy."""
+    from .pareto import fastest_to, pareto_front
+    from .provenance import markdown_table
+    err, cost, res = study.pareto["error"], study.pareto["cost"], study.pareto["resolution"]
+    cols = ["run", *_methods(study), *([res] if res else []), err, cost]
+    front = pareto_front(table, err, cost)[cols]
+    text = ["## Error against cost", "",
+            f"Every run: `{err}` against `{cost}`; a line joins one method's rungs"
+            + (f" (`{res}`)" if res else "") + ". The Pareto front holds the runs that no "
+            "other run beats in both (as accurate and as cheap, better in one).", "",
+            markdown_table(front, 4), ""]
+    if study.pareto["levels"]:
+        fast = fastest_to(table, err, cost, study.pareto["levels"])
+        shown = ["accuracy", "reached", *[c for c in cols if c in fast]]
+        text += ["The fastest run to each accuracy (|error| at most the level):", "",
+                 markdown_table(fast[shown], 4), ""]
+    _pareto_plot(study, table, front)
+    return text + [f"![{study.name} pareto]({study.name}_pareto.png)"]
+
+
+def _pareto_plot(study: Study, table: pd.DataFrame, front: pd.DataFrame) -> None:
+    from .plots import pyplot
+    plt = pyplot()
+    err, cost, res = study.pareto["error"], study.pareto["cost"], study.pareto["resolution"]
+    methods = _methods(study)
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    groups = table.groupby(methods) if methods else [((), table)]
+    cmap = plt.get_cmap("tab20")
+    for k, (key, g) in enumerate(groups):
+        key = key if isinstance(key, tuple) else (key,)
+        g = g[np.isfinite(g[err].to_numpy(float))].sort_values(cost)
+        if g.empty:
+            continue
+        label = ", ".join(f"{m}={v}" for m, v in zip(methods, key))
+        ax.plot(g[cost], g[err].abs(), "o-", ms=3, lw=0.8, color=cmap(k % 20), label=label)
+    ax.plot(front[cost], front[err].abs(), "k--", lw=1.2, label="Pareto front")
+    ax.plot(front[cost], front[err].abs(), "ks", ms=6, mfc="none")
+    for level in study.pareto["levels"]:
+        ax.axhline(level, color="0.6", lw=0.5, ls=":")
+    ax.set_xscale("log")
+    ax.set_xlabel(cost)
+    ax.set_ylabel(f"|{err}|")
+    ax.set_title(f"{study.name}: error against {cost}" + (f" (lines through {res})" if res else ""),
+                 fontsize=9)
+    ax.legend(fontsize=5, ncol=2, loc="best")
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(study.out / f"{study.name}_pareto.png", dpi=120)
+    plt.close(fig)
+
+
+def _map_plot(study: Study, table: pd.DataFrame) -> None:
+    """A stability map (``[report] kind = "map"``): axis x against axis y, one panel per value
+    of ``hue`` (if any); each cell coloured by outcome (green finished, red unstable, grey
+    error) and labelled with the measure ``value`` (or, for an unstable run, the time it
+    reached)."""
+    from .plots import pyplot
+    plt = pyplot()
+    x, y, hue, value = (study.report[k] if k in study.report else None
+                        for k in ("x", "y", "hue", "value"))
+    groups = list(table.groupby(hue)) if hue else [(None, table)]
+    fig, axes = plt.subplots(1, len(groups), figsize=(4.2 * len(groups) + 0.6, 4), squeeze=False)
+    xs, ys = sorted(table[x].unique()), sorted(table[y].unique())
+    colour = {"finished": "#7fc97f", "unstable": "#f0027f", "error": "#bbbbbb"}
+    for ax, (key, g) in zip(axes[0], groups):
+        for _, r in g.iterrows():
+            i, j = xs.index(r[x]), ys.index(r[y])
+            ax.add_patch(plt.Rectangle((i - 0.5, j - 0.5), 1, 1, color=colour[r["outcome"]]))
+            label = (f"t={r['t_reached']:.3g}" if r["outcome"] == "unstable" and "t_reached" in r
+                     else f"{r[value]:.3g}" if value and np.isfinite(r[value]) else "")
+            ax.text(i, j, label, ha="center", va="center", fontsize=7)
+        ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
+        ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
+        ax.set_xlim(-0.5, len(xs) - 0.5)
+        ax.set_ylim(-0.5, len(ys) - 0.5)
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.set_title(f"{hue} = {key}" if hue else study.name, fontsize=9)
+    fig.suptitle(f"{study.name}: green finished, red unstable (t reached); "
+                 f"label: {value or 'outcome'}", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(study.out / f"{study.name}.png", dpi=120)
+    plt.close(fig)
 
 
 def _plot(study: Study, table: pd.DataFrame) -> None:

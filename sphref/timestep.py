@@ -20,10 +20,21 @@ from .eos import reference_pressure, sound_speed
 PAPER_P0 = 1.0e3  # [Pa], section 6
 
 
-def resolve_sound_speed(setting: str, c0: float, rho0: float, gamma: float, gravity: float,
-                        depth: float, u_max: float) -> tuple[float, float]:
-    """(c0, P0) from the settings: an explicit c0 (``c0 = auto``: not given), the paper's
-    preset (Eq. (7)) or the rule."""
+def resolve_sound_speed(s: dict, gravity: float, depth: float,
+                        u_max: float) -> tuple[float, float]:
+    """(c0, P0) from the settings ``s``: an explicit c0 (``c0 = auto``: not given), the
+    paper's preset (Eq. (7)) or the rule, times ``c0_factor`` (P0 then follows c0 by Eq. (7);
+    a factor of 1 leaves both as they are)."""
+    c0, P0 = _sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], gravity, depth,
+                          u_max)
+    factor = float(s.get("c0_factor", 1.0))
+    if factor == 1.0:
+        return c0, P0
+    return factor * c0, reference_pressure(factor * c0, s["rho0"], s["gamma"])
+
+
+def _sound_speed(setting: str, c0, rho0: float, gamma: float, gravity: float, depth: float,
+                 u_max: float) -> tuple[float, float]:
     if c0 != "auto":
         return c0, reference_pressure(c0, rho0, gamma)
     if setting == "paper":

@@ -51,3 +51,23 @@ def test_auto_resolves_as_zero_did():
         .params["dx"] == pytest.approx(0.01)
     stream = build_scene("cylinder_stream", {"d_over_dx": 8})
     assert stream.t_end > 0.0 and stream.params["t_end"] == stream.t_end
+
+
+@pytest.mark.parametrize("extra", [{}, {"sound_speed": "paper"}, {"c0": 30.0}])
+def test_c0_factor_scales_the_sound_speed_however_it_is_set(extra):
+    """A study's Mach-number axis: c0 times the factor, P0 = rho0 c0^2 / gamma (eq. 7) with it;
+    the factor 1 is the setting itself, and runs stored before it existed keep their identity."""
+    base = build_scene("dam_break", {"dx": 0.0146, **extra})
+    fast = build_scene("dam_break", {"dx": 0.0146, "c0_factor": 2.5, **extra})
+    assert fast.c0 == pytest.approx(2.5 * base.c0, rel=1e-15)
+    assert fast.P0 == pytest.approx(1000.0 * fast.c0 ** 2 / 7.0, rel=1e-12)
+    same = build_scene("dam_break", {"dx": 0.0146, "c0_factor": 1.0, **extra})
+    assert (same.c0, same.P0) == (base.c0, base.P0)
+    assert (same.fluid.rho == base.fluid.rho).all()
+    now = declared_params(base)
+    before = {k: v for k, v in now.items() if k != "c0_factor"}
+    assert io.params_hash(now) == io.params_hash(before)
+    assert settings_hash("dam_break", now) == settings_hash("dam_break", before)
+    assert io.params_hash(declared_params(fast)) != io.params_hash(now)
+    with pytest.raises(ValueError, match=r"c0_factor=0.* is out of range"):
+        build_scene("dam_break", {"c0_factor": 0.0})

@@ -90,6 +90,10 @@ def test_a_run_that_ended_in_error_is_tried_again(tmp_path):
      "unknown table 'extra'"),
     ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=[]\n[axes]\nseed=[1, 2]\n'
      '[[skip]]\nseed=3', "[[skip]] names seed=3"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["mass_drift"]\n[pareto]\n'
+     'error="steps"', "[pareto] error = 'steps' must be one of the study's measures"),
+    ('[study]\nname="x"\nscene="hydrostatic_column"\nmeasures=["mass_drift"]\n[pareto]\n'
+     'error="mass_drift"\nresolution="dx"', "[pareto] resolution = 'dx' is not an axis"),
 ])
 def test_a_bad_study_file_is_a_clear_error(tmp_path, text, needle):
     f = tmp_path / "s.toml"
@@ -155,3 +159,27 @@ def test_a_worker_keeps_one_numba_thread_when_the_main_module_imports_numba(tmp_
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                          cwd=tmp_path, timeout=120, check=True).stdout
     assert out.strip().splitlines()[-1] == "[1, 1, 1, 1]"
+
+
+def test_a_comparison_reports_its_pareto_front_and_a_map(tmp_path):
+    """A study with [pareto] and no checks: NOT JUDGED, the front (the runs no other run beats
+    in error and wall time) in the report, the error-cost plot and the map plot written."""
+    from sphref.pareto import pareto_front
+    from sphref.study import write_report
+    text = TINY.read_text().split("[[check]]")[0].replace(
+        'hue = "dt"', 'kind = "map"\nvalue = "mass_drift"\ny = "dt"').replace(
+        'y = "peak_speed_over_sqrt_gH"\n', '')
+    text += '[pareto]\nerror = "peak_speed_over_sqrt_gH"\nresolution = "lattice_jitter"\n' \
+            'levels = [1e9, 1e-30]\n'
+    f = tmp_path / "cmp.toml"
+    f.write_text(text)
+    study = load_study(f, tmp_path / "out")
+    table = execute(study, workers=1, progress=False)
+    md = write_report(study).read_text()
+    assert "**Verdict: NOT JUDGED**" in md and "## Error against cost" in md
+    assert (tmp_path / "out" / "tiny.png").exists() and (tmp_path / "out" / "tiny_pareto.png").exists()
+    front = pareto_front(table, "peak_speed_over_sqrt_gH", "wall_s")
+    for run in front["run"]:
+        assert f"| {run} |" in md.split("## Error against cost")[1]
+    fastest = md.split("The fastest run to each accuracy")[1]
+    assert "| 1e+09 | True |" in fastest and "| 1e-30 | False |" in fastest

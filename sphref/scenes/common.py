@@ -18,8 +18,7 @@ def resting_water(x_range, y_range, surface: float, dx: float, s: dict, depth: f
                    u_max: float, settings: str):
     """A lattice of water at rest in hydrostatic (Tait) equilibrium below ``surface``;
     ``settings`` names the scene settings that fix its size (for error messages)."""
-    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], s["gravity"],
-                                 depth, u_max)
+    c0, P0 = resolve_sound_speed(s, s["gravity"], depth, u_max)
     x, y = square_lattice(x_range, y_range, dx, settings)
     with np.errstate(over="ignore"):
         rho = tait_column_density(surface - y, s["rho0"], P0, s["gamma"], s["gravity"])
@@ -34,8 +33,7 @@ def resting_water(x_range, y_range, surface: float, dx: float, s: dict, depth: f
 def uniform_water(x_range, y_range, dx: float, s: dict, u_max: float, settings: str):
     """A lattice of water at rho0 without gravity (a channel, a stream); ``settings`` names the
     scene settings that fix its size (for error messages)."""
-    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], s["rho0"], s["gamma"], 0.0, 0.0,
-                                 u_max)
+    c0, P0 = resolve_sound_speed(s, 0.0, 0.0, u_max)
     x, y = square_lattice(x_range, y_range, dx, settings)
     rho = np.full(x.size, s["rho0"])
     return Fluid.new(x, y, rho, lattice_mass(rho, dx)), c0, P0

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..eos import tait_column_density
 from ..fill import place_cylinder
 from ..momentum import body_force
@@ -10,6 +12,23 @@ from ..particles import Fluid
 from ..scene import CYLINDER_PARAMS, Param, Scene, scene
 from ..walls import SLIPS
 from .common import resting_water, scene_kernel, tank_walls
+
+# Koshizuka & Oka (1996), the surge front z = x_front / a against T = t sqrt(2 g / a), as
+# digitised in PySPH 1.0b2 (pysph/examples/db_exp_data.py): the points `make bench-peers`,
+# `make performance` and the comparison studies measure the front against.
+KOSHIZUKA_OKA_T = np.array([0.0, 0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096])
+KOSHIZUKA_OKA_Z = np.array([1.000, 1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624])
+FRONT_T_END = 2.5   # the front is compared up to T = 2.5 (before it nears the far wall at 4a)
+
+
+def front_error(T: np.ndarray, z: np.ndarray, T_end: float = FRONT_T_END) -> float:
+    """RMS of the computed front z(T) (interpolated linearly) minus Koshizuka & Oka's measured
+    points up to ``T_end``, in units of a; NaN when the run did not reach ``T_end``."""
+    if len(T) == 0 or T[-1] < T_end * (1.0 - 1e-9):
+        return math.nan
+    sel = KOSHIZUKA_OKA_T <= T_end
+    return float(np.sqrt(np.mean((np.interp(KOSHIZUKA_OKA_T[sel], T, z)
+                                  - KOSHIZUKA_OKA_Z[sel]) ** 2)))
 
 
 @scene(

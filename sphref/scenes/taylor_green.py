@@ -57,7 +57,7 @@ def taylor_green(*, n_across, box, U, background, t_end, **s) -> Scene:
     from ..neighbours import periodic_box
     dx = box / n_across
     L, rho0 = box, s["rho0"]
-    c0, P0 = resolve_sound_speed(s["sound_speed"], s["c0"], rho0, s["gamma"], 0.0, 0.0, U)
+    c0, P0 = resolve_sound_speed(s, 0.0, 0.0, U)
     x, y = square_lattice((0.0, L), (0.0, L), dx, f"n_across={n_across}, box={box:g}")
     nu = s["mu"] / rho0 if s["viscosity"] != "none" else 0.0
     p = taylor_green_pressure(x, y, 0.0, U, L, nu, rho0) + background * rho0 * U * U
