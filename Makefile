@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: stability test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
+.PHONY: stability compare test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -47,6 +47,9 @@ baseline: $(STAMP)       ## rewrite reports/baseline/ on purpose
 
 stability: $(STAMP)      ## the stability studies (studies/stability/*.toml) on local workers, reports/stability/
 	for f in studies/stability/*.toml; do $(VENV)/bin/sphref study run $$f $(STUDY_ARGS) || exit 1; done
+
+compare: $(STAMP)        ## the method comparisons (studies/comparison/*.toml) on local workers, reports/comparison/
+	for f in studies/comparison/*.toml; do $(VENV)/bin/sphref study run $$f $(STUDY_ARGS) || exit 1; done
 
 bench: $(STAMP)          ## benchmarks, JSON and summary under reports/bench/
 	mkdir -p reports/bench

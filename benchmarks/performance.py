@@ -66,6 +66,19 @@ def plot_table(df: pd.DataFrame, title: str, path: Path) -> None:
     plt.close(fig)
 
 
+def front_lines(df: pd.DataFrame) -> list[str]:
+    """The Pareto front of |error| against wall time (sphref.pareto): the fastest way to an
+    accuracy is the first row whose error is at most it."""
+    from sphref.pareto import pareto_front
+    front = pareto_front(df, "error", "wall_s")
+    if front.empty:
+        return []
+    keep = [c for c in front.columns if c not in ("metric", "cpu_over_wall", "front_vs_default")]
+    return ["Pareto front (no other run as accurate and as fast; the fastest way to an accuracy "
+            "is the first row whose error is at most it):", "",
+            markdown_table(front[keep], 4), ""]
+
+
 def machine_state() -> str:
     """The load average now (1, 5, 15 min) and the date, for the report."""
     import datetime
@@ -127,16 +140,20 @@ def main(argv=None) -> int:
         plot_table(df, f"{name}: {metric} against wall time", OUT / f"{name}.png")
         lines += [f"## {name}", "", f"Headline error `{metric}`"
                   + (f" where {where}" if where else "") + ".", "",
-                  f"![{name}]({name}.png)", ""]
+                  f"![{name}]({name}.png)", ""] + front_lines(df)
     if args.dam_break:
         df = dam_break_front(OUT)
         df.to_csv(OUT / "dam_break_front.csv", index=False)
         plot_table(df, "dam break: front error against wall time", OUT / "dam_break_front.png")
         lines += ["## dam_break front", "", f"Measured {machine_state()}.", "",
                   markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
+        lines += front_lines(df)
     elif (OUT / "dam_break_front.csv").exists():     # the last measured table, kept
         df = pd.read_csv(OUT / "dam_break_front.csv")
         lines += ["## dam_break front", "", markdown_table(df, 4), "", "![dam_break_front](dam_break_front.png)", ""]
+        lines += front_lines(df)
+    lines += ["The method comparisons over every combination of settings (`make compare`) are "
+              "in `reports/comparison/`.", ""]
     (OUT / "README.md").write_text("\n".join(lines))
     print(f"wrote {OUT / 'README.md'}")
     return 0
