@@ -567,7 +567,7 @@ def _pareto_plot(study: Study, table: pd.DataFrame, front: pd.DataFrame) -> None
     plt = pyplot()
     err, cost, res = study.pareto["error"], study.pareto["cost"], study.pareto["resolution"]
     methods = _methods(study)
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(11, 5))
     groups = table.groupby(methods) if methods else [((), table)]
     cmap = plt.get_cmap("tab20")
     for k, (key, g) in enumerate(groups):
@@ -586,7 +586,7 @@ def _pareto_plot(study: Study, table: pd.DataFrame, front: pd.DataFrame) -> None
     ax.set_ylabel(f"|{err}|")
     ax.set_title(f"{study.name}: error against {cost}" + (f" (lines through {res})" if res else ""),
                  fontsize=9)
-    ax.legend(fontsize=5, ncol=2, loc="best")
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))   # beside the axes
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(study.out / f"{study.name}_pareto.png", dpi=120)
