@@ -82,6 +82,9 @@ class RunRecord:
                "rho_min": float(fluid.rho.min()), "rho_max": float(fluid.rho.max()),
                "wall_reflections": self.solver.reflections,
                "list_rebuilds": self.solver.lists.rebuilds}
+        g = float(self.scene.params.get("gravity", 0.0))
+        if g > 0.0:         # under gravity: the potential energy m g y, for the energy balance
+            row["potential_energy"] = float(g * np.sum(fluid.m * fluid.y))
         if self.scene.diagnostics:
             row.update(self.scene.diagnostics(fluid, t))
         if self.cylinder_series is not None:

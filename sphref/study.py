@@ -138,6 +138,15 @@ def kinetic_energy_final(rec: RunRecord) -> float:
     return float(rec.series["kinetic_energy"].iloc[-1])
 
 
+def energy_change_over_peak_ke(rec: RunRecord) -> float:
+    """(E(end) - E(0)) / max KE, E = KE + m g y (under gravity): the mechanical energy the
+    scheme gained (> 0) or dissipated (< 0), in units of the largest kinetic energy of the run.
+    Without gravity, the kinetic energy's change alone."""
+    s = rec.series
+    e = s["kinetic_energy"] + (s["potential_energy"] if "potential_energy" in s else 0.0)
+    return float(e.iloc[-1] - e.iloc[0]) / max(float(s["kinetic_energy"].max()), 1e-300)
+
+
 def wall_crossings(rec: RunRecord) -> float:
     """Particles returned across a wall or the cylinder's surface over the run."""
     s = rec.series
@@ -161,7 +170,7 @@ def front_error_over_a(rec: RunRecord) -> float:
 MEASURES: dict[str, Callable[[RunRecord], float]] = {
     f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
                             speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
-                            wall_crossings, front_error_over_a)}
+                            wall_crossings, front_error_over_a, energy_change_over_peak_ke)}
 
 
 SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}

@@ -183,3 +183,33 @@ def test_a_comparison_reports_its_pareto_front_and_a_map(tmp_path):
         assert f"| {run} |" in md.split("## Error against cost")[1]
     fastest = md.split("The fastest run to each accuracy")[1]
     assert "| 1e+09 | True |" in fastest and "| 1e-30 | False |" in fastest
+
+
+def test_the_measures_of_a_dam_break_against_their_definitions():
+    """front_error_over_a against the measured points by hand; the series' potential energy
+    is g sum m y of the state; the energy change is (E(end) - E(0)) / max KE."""
+    import numpy as np
+    from sphref.run import Runner
+    from sphref.scenes import build_scene
+    from sphref.scenes.dam_break import KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z
+    from sphref.study import RunRecord, measure
+    sc = build_scene("dam_break", {"dx": 0.0146, "t_end": 0.03, "series_dt": 0.01})
+    res = Runner(sc).run(progress=False)
+    s = res.series
+    f = res.fluid
+    assert s["potential_energy"].iloc[-1] == pytest.approx(9.81 * float((f.m * f.y).sum()),
+                                                          rel=1e-12)
+    e = s["kinetic_energy"] + s["potential_energy"]
+    rec = RunRecord(sc, s, f, "finished")
+    assert measure("energy_change_over_peak_ke")(rec) == pytest.approx(
+        (e.iloc[-1] - e.iloc[0]) / s["kinetic_energy"].max(), rel=1e-12)
+    # the run stopped before T = 2.5: no front error
+    assert np.isnan(measure("front_error_over_a")(rec))
+    # a front moving exactly as measured has no error; shifted by 0.1 a, an RMS of 0.1
+    T = np.union1d(np.linspace(0.0, 2.6, 27), KOSHIZUKA_OKA_T)   # the measured times on it
+    z = np.interp(T, KOSHIZUKA_OKA_T, KOSHIZUKA_OKA_Z)
+    fake = pd.DataFrame({"T_sqrt_2g_over_a": T, "front_over_a": z})
+    assert measure("front_error_over_a")(RunRecord(sc, fake, f, "finished")) < 1e-12
+    fake["front_over_a"] += 0.1
+    assert measure("front_error_over_a")(RunRecord(sc, fake, f, "finished")) == \
+        pytest.approx(0.1, rel=1e-12)
