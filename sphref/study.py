@@ -657,7 +657,7 @@ def _plot(study: Study, table: pd.DataFrame) -> None:
     ax.set_xlabel(x)
     ax.set_ylabel(y)
     ax.set_title(f"{study.name} (red x: unstable or error)", fontsize=9)
-    if hue or study.checks:
+    if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(study.out / f"{study.name}.png", dpi=120)
