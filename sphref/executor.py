@@ -62,8 +62,8 @@ def run_tasks(fn: Callable, tasks: Sequence[tuple], on_result: Callable[[int, ob
     else:
         client = Client(scheduler)
     try:
-        futures = {client.submit(_in_worker, fn, *task, key=f"{name}-{i}-{os.getpid()}", retries=RETRIES,
-                                 pure=False): i for i, task in enumerate(tasks)}
+        futures = {client.submit(_in_worker, fn, *task, key=f"{name}-{i}-{os.getpid()}",
+                                 retries=RETRIES, pure=False): i for i, task in enumerate(tasks)}
         failed = 0
         for fut in as_completed(futures):
             try:
