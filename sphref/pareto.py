@@ -11,10 +11,16 @@ import numpy as np
 import pandas as pd
 
 
+def _finite(table: pd.DataFrame, error: str, cost: str) -> pd.DataFrame:
+    """The rows with a finite error and cost (an unstable run has no error)."""
+    return table[np.isfinite(table[error].to_numpy(float))
+                 & np.isfinite(table[cost].to_numpy(float))]
+
+
 def pareto_front(table: pd.DataFrame, error: str, cost: str) -> pd.DataFrame:
     """The rows on the Pareto front of (|error|, cost), cheapest first; rows whose error or cost
-    is not finite are left out (an unstable run has no error)."""
-    t = table[np.isfinite(table[error].to_numpy(float)) & np.isfinite(table[cost].to_numpy(float))]
+    is not finite are left out."""
+    t = _finite(table, error, cost)
     t = t.assign(_e=t[error].abs()).sort_values([cost, "_e"], kind="stable")
     keep, best = [], np.inf
     for idx, e in zip(t.index, t["_e"]):      # cheapest first: a row is kept if it is more
@@ -27,8 +33,7 @@ def pareto_front(table: pd.DataFrame, error: str, cost: str) -> pd.DataFrame:
 def fastest_to(table: pd.DataFrame, error: str, cost: str, levels) -> pd.DataFrame:
     """For each accuracy level: the cheapest run with |error| <= level (or none)."""
     rows = []
-    finite = table[np.isfinite(table[error].to_numpy(float))
-                   & np.isfinite(table[cost].to_numpy(float))]
+    finite = _finite(table, error, cost)
     for level in levels:
         ok = finite[finite[error].abs() <= level]
         if ok.empty:
