@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: stability compare test verify verify-quick validate bench bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
+.PHONY: stability compare test verify verify-quick validate bench bench-workers bench-peers profile performance baseline regression run run-fine run-finite run-dam-break clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -55,6 +55,9 @@ bench: $(STAMP)          ## benchmarks, JSON and summary under reports/bench/
 	mkdir -p reports/bench
 	$(PY) -m pytest benchmarks -q --benchmark-only --benchmark-json=reports/bench/benchmarks.json
 	$(PY) -m benchmarks.summary reports/bench/benchmarks.json reports/bench/README.md
+
+bench-workers: $(STAMP)  ## one sweep serially and on two local workers (issue 16's 0.6 target), reports/bench/study_workers/
+	$(PY) -m benchmarks.study_workers --out reports/bench/study_workers
 
 PROFILE_ARGS ?= --set d_over_dx=8 --steps 100
 profile: $(STAMP)        ## where a flume step's time goes (cProfile), reports/bench/profile-cylinder_flume.md

@@ -167,10 +167,31 @@ def front_error_over_a(rec: RunRecord) -> float:
     return front_error(s["T_sqrt_2g_over_a"].to_numpy(), s["front_over_a"].to_numpy())
 
 
+def wave_plateau_error(rec: RunRecord) -> float:
+    """The flume: the largest |plateau / (d A_m / sqrt(g d)) - 1| over the gauges, the wave's
+    plateau against linear long-wave theory (``scenes.cylinder_flume.plateau_ratio``), read
+    before the reflection from the far wall returns to the gauge; NaN for a run that stopped
+    before the plateau reached every gauge."""
+    from .scenes.cylinder_flume import plateau_ratio
+    p, s = rec.scene.params, rec.series
+    if "A_m" not in p or not p.get("gauges"):
+        raise ValueError("measure 'wave_plateau_error' needs the flume's piston and gauges")
+    d, g = float(p["depth"]), _gravity(rec)
+    c = math.sqrt(g * d)
+    t = s["t"].to_numpy()
+    ratios = []
+    for gx in p["gauges"]:
+        before = t < (2.0 * float(p["length"]) - gx) / c
+        ratios.append(plateau_ratio(t[before], s[f"eta_{gx:g}"].to_numpy()[before], gx,
+                                    rec.scene.forcing, d, float(p["A_m"]), g))
+    return float(np.max(np.abs(np.array(ratios) - 1.0)))     # NaN if a gauge has no plateau
+
+
 MEASURES: dict[str, Callable[[RunRecord], float]] = {
     f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
                             speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
-                            wall_crossings, front_error_over_a, energy_change_over_peak_ke)}
+                            wall_crossings, front_error_over_a, energy_change_over_peak_ke,
+                            wave_plateau_error)}
 
 
 SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}

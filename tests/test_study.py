@@ -213,3 +213,27 @@ def test_the_measures_of_a_dam_break_against_their_definitions():
     fake["front_over_a"] += 0.1
     assert measure("front_error_over_a")(RunRecord(sc, fake, f, "finished")) == \
         pytest.approx(0.1, rel=1e-12)
+
+
+def test_the_wave_plateau_error_against_its_definition():
+    """A record that is linear long-wave theory times 1.1 at one gauge and 0.95 at the other
+    has a plateau error of 0.1; a record that ends before the plateau reaches a gauge, NaN;
+    rows after the reflection from the far wall returns are not read."""
+    import math
+    import numpy as np
+    from sphref.scenes import build_scene
+    from sphref.scenes.cylinder_flume import long_wave_elevation
+    from sphref.study import RunRecord, measure
+    sc = build_scene("cylinder_flume", {"cylinder": "none", "dx": 0.03, "A_m": 0.05,
+                                        "gauges": [0.75, 1.5]})
+    d, L = sc.params["depth"], sc.params["length"]
+    c = math.sqrt(9.81 * d)
+    t = np.linspace(0.0, 4.0, 4001)
+    lin = {gx: long_wave_elevation(t, gx, sc.forcing, d) for gx in (0.75, 1.5)}
+    back = t >= (2 * L - 1.5) / c                 # the reflection, at the far gauge
+    fake = pd.DataFrame({"t": t, "eta_0.75": 1.1 * lin[0.75],
+                         "eta_1.5": np.where(back, 10.0, 0.95 * lin[1.5])})
+    wave = measure("wave_plateau_error")
+    assert wave(RunRecord(sc, fake, sc.fluid, "finished")) == pytest.approx(0.1, rel=1e-9)
+    early = fake[fake["t"] < 1.5 / c + 0.1]       # the plateau has not reached x = 1.5 m
+    assert np.isnan(wave(RunRecord(sc, early, sc.fluid, "unstable")))

@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from sphref.plots import pyplot as _plt
+from sphref.scenes.cylinder_flume import long_wave_elevation, plateau_ratio
 
 from .harness import Check, Outcome, Study, flume_settings
 
@@ -51,12 +52,6 @@ def _cylinder(outcomes: list[Outcome]) -> str:
 
 
 # -- the generated wave ------------------------------------------------------------------------
-
-def long_wave_elevation(t, x, piston, d, g=G):
-    """Linear long-wave theory: eta(x, t) = d v_g(t - x / c) / c, c = sqrt(g d)."""
-    c = math.sqrt(g * d)
-    return d / c * piston.velocity(np.asarray(t) - x / c)
-
 
 def simple_wave_elevation(t, x, piston, d, g=G):
     """The simple wave of the shallow-water equations: u = 2 (sqrt(g (d + eta)) - sqrt(g d)),
@@ -106,13 +101,14 @@ def wave_table(outcomes: list[Outcome]) -> pd.DataFrame:
                 t, eta, lin, sw = wave_records(o, gx)
                 plateau = d * A / c
                 on = lin > 0.98 * plateau    # the plateau: linear theory within 2 % of d A / c
-                row.update(theory_plateau_m=plateau,
+                ratio = plateau_ratio(t, eta, gx, o.forcing, d, A)    # against lin's mean on it
+                row.update(theory_plateau_m=float(np.mean(lin[on])) if on.any() else math.nan,
                            measured_plateau_m=float(np.mean(eta[on])) if on.any() else math.nan,
                            simple_wave_plateau_m=float(np.mean(sw[on])) if on.any() else math.nan,
                            rms_vs_linear=float(np.sqrt(np.mean((eta - lin) ** 2)) / plateau),
                            arrival_delay_s=float(t[np.argmax(eta > 0.5 * plateau)]
                                                  - t[np.argmax(lin > 0.5 * plateau)]))
-                row["plateau_ratio"] = row["measured_plateau_m"] / plateau
+                row["plateau_ratio"] = ratio
             rows.append(row)
     return pd.DataFrame(rows)
 
@@ -156,11 +152,12 @@ def wave_conditions(quick: bool, outcomes: list[Outcome]) -> str:
 
 WAVE = Study(
     "wave",
-    requirement="the generated wave's plateau within 10 % of linear long-wave theory "
-                "(d A_m / sqrt(g d)) where A_m / sqrt(g d) <= 0.06 (the simple-wave correction "
-                "eps/4 is then below 1.5 %), before the reflection returns",
+    requirement="the generated wave's plateau within 10 % of linear long-wave theory's (its "
+                "mean where it is within 2 % of d A_m / sqrt(g d)) where A_m / sqrt(g d) <= "
+                "0.06 (the simple-wave correction eps/4 is then below 1.5 %), before the "
+                "reflection returns",
     runs=wave_runs, analyse=wave_table, conditions=wave_conditions, plot=wave_plot,
-    checks=(Check("plateau within 10 % of d A_m / sqrt(g d) where A_m / sqrt(g d) <= 0.06",
+    checks=(Check("plateau within 10 % of linear theory's where A_m / sqrt(g d) <= 0.06",
                   wave_plateau_check,
                   "linear long-wave theory's first correction (eps / 4) is below 1.5 % there"),))
 

@@ -1,6 +1,9 @@
 """The paper's experiment: a flume with a piston generator and a cylinder near the bottom."""
 from __future__ import annotations
 
+import math
+
+import numpy as np
 
 from ..eos import tait_column_density
 from ..fill import place_cylinder
@@ -129,3 +132,22 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
                    domain=(-piston.max_displacement() - dx, length, 0.0, 4.0 * depth),
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=body_force(g),
                    diagnostics=diagnostics, cylinder=cyl, forcing=piston, gauges=gauges)
+
+
+# -- the generated wave against theory (validation's ``wave`` study, the ``wave_plateau_error``
+# measure of a study) -------------------------------------------------------------------------
+def long_wave_elevation(t, x, piston, d, g=9.81):
+    """Linear long-wave theory: eta(x, t) = d v_g(t - x / c) / c, c = sqrt(g d) (the plate's
+    velocity v_g carried unchanged along the basin)."""
+    c = math.sqrt(g * d)
+    return d / c * piston.velocity(np.asarray(t) - x / c)
+
+
+def plateau_ratio(t, eta, x, piston, d, A_m, g=9.81) -> float:
+    """The wave's plateau at gauge x against linear theory: the mean of the measured elevation
+    over the theory's mean on the same rows, those where the theory is within 2 % of its
+    plateau d A_m / sqrt(g d) (the theory's own mean there is about 0.987 of it: the pulse
+    approaches A_m from below); NaN if the record does not reach the plateau."""
+    lin = long_wave_elevation(t, x, piston, d, g)
+    on = lin > 0.98 * d * A_m / math.sqrt(g * d)
+    return float(np.mean(np.asarray(eta)[on]) / np.mean(lin[on])) if on.any() else math.nan
