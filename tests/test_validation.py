@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from sphref.generator import Piston
 from validation.harness import (DEVIATES, FAIL, NOT_JUDGED, PASS, Check, Study, flume_settings,
@@ -80,3 +81,36 @@ def test_a_tiny_declared_study_runs_the_flume_and_reads_its_settings(tmp_path):
                   tmp_path)
     assert j.verdict == PASS and j.table["depth"].iloc[0] == flume_settings()["depth"]
     assert j.table["n"].iloc[0] > 0 and j.table["failure"].iloc[0] == ""
+
+
+def test_flume_compare_against_made_up_runs(tmp_path):
+    """Two made-up flume runs: the second's gauge is the first's plus 0.1 of its peak on every
+    row and its F_x the first's plus 2 N/m on half the rows; the buoyancy rows exactly
+    rho g pi a^2 (1 + 1 %)."""
+    from validation.flume_compare import differences, summary
+    t = np.round(np.linspace(0.0, 1.8, 181), 6)
+    buoy = 1000.0 * 9.81 * math.pi * 0.05 ** 2
+    fx = np.sin(t)
+    base = pd.DataFrame({"t": t, "step": np.arange(181), "eta_0.75": 0.01 * np.sin(3 * t),
+                         "cylinder_fx": fx, "cylinder_fy": 1.01 * buoy + 0 * t,
+                         "cylinder_gap_min_over_dx": 0.3 + 0 * t,
+                         "cylinder_reflections": 0, "wall_reflections": 5})
+    runs = []
+    for name, cfl, eta_shift, fx_shift in (("a", 0.25, 0.0, 0.0), ("b", 0.5, 1.0, 2.0)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "scene.toml").write_text(f"[parameters]\ncylinder_d = 0.1\nd_over_dx = 20\n"
+                                      f"cfl = {cfl}\n")
+        (d / "status.json").write_text('{"state": "finished", "wall_s": 10.0}')
+        s = base.copy()
+        s["eta_0.75"] += eta_shift * 0.1 * base["eta_0.75"].abs().max()
+        s["cylinder_fx"] += fx_shift * (np.arange(181) % 2)
+        s.to_csv(d / "series.csv", index=False)
+        runs.append(d)
+    row = summary(runs[0])
+    assert row["F_y before / buoyancy - 1 (mean)"] == pytest.approx(0.01, abs=1e-12)
+    assert row["F_x peak 1.0-1.3 s [N/m]"] == pytest.approx(math.sin(1.3), rel=1e-12)
+    diff = differences(runs[0], runs[1])
+    assert diff["eta_0.75: RMS difference / max abs(eta)"] == pytest.approx(0.1, rel=1e-12)
+    assert diff["F_x: RMS difference [N/m]"] == pytest.approx(2.0 * math.sqrt(90 / 181),
+                                                              rel=1e-12)
