@@ -18,8 +18,9 @@ WORKERS ?= $(shell nproc 2>/dev/null || echo 1)   # make verify: one worker proc
 run: $(STAMP)            ## the main job: the cylinder flume, half pulse (Fig. 5a), D/dx = 8, 1.8 s
 	$(VENV)/bin/sphref run cylinder_flume $(RUN_ARGS) --out runs/cylinder_flume-$(STAMP_NOW)
 
-run-fine: $(STAMP)       ## the same flume where the cylinder is resolved, D/dx = 20, 1.8 s (README)
-	$(VENV)/bin/sphref run cylinder_flume --set d_over_dx=20 $(RUN_ARGS) --out runs/cylinder_flume-d20-$(STAMP_NOW)
+FINE_ARGS ?= --set d_over_dx=20 --set cfl=0.5
+run-fine: $(STAMP)       ## the same flume where the cylinder is resolved, D/dx = 20, cfl 0.5, 1.8 s (README)
+	$(VENV)/bin/sphref run cylinder_flume $(FINE_ARGS) $(RUN_ARGS) --out runs/cylinder_flume-d20-$(STAMP_NOW)
 
 run-finite: $(STAMP)     ## the same flume with the finite pulse (Fig. 5b)
 	$(VENV)/bin/sphref run cylinder_flume --set generator=finite $(RUN_ARGS) --out runs/cylinder_flume-finite-$(STAMP_NOW)

@@ -6,7 +6,7 @@ Printed (markdown): for each run its resolution, cfl, steps and wall time; the v
 before the wave (t <= 1 s) against the buoyancy rho g pi a^2; the peaks of the horizontal pair
 force in the first passage (1.0-1.3 s and 1.3-1.8 s); the smallest gap and the particles
 returned from the cylinder and the straight walls; and the differences of the second run from
-the first on the common series times: the RMS of each gauge's elevation (over the reference's
+the first at the first's series times: the RMS of each gauge's elevation (over the reference's
 largest elevation) and of F_x (N/m, and over its peak).
 """
 from __future__ import annotations
@@ -52,16 +52,18 @@ def summary(run: Path) -> dict:
 
 
 def differences(ref: Path, run: Path) -> dict:
+    """RMS differences of the second run from the first at the first's series times (the
+    second's records linearly interpolated: the rows fall on the steps that cross each
+    series_dt, so two time steps give slightly different times)."""
     _, a, _ = load(ref)
     _, b, _ = load(run)
-    t = np.intersect1d(np.round(a["t"], 6), np.round(b["t"], 6))
-    a = a.set_index(np.round(a["t"], 6)).loc[t]
-    b = b.set_index(np.round(b["t"], 6)).loc[t]
-    out = {"common rows": len(t)}
+    a = a[(a["t"] >= b["t"].iloc[0]) & (a["t"] <= b["t"].iloc[-1])]
+    at = lambda col: np.interp(a["t"], b["t"], b[col])                    # noqa: E731
+    out = {"rows compared": len(a)}
     for col in [c for c in a.columns if c.startswith("eta_")]:
-        rms = float(np.sqrt(np.mean((b[col] - a[col]) ** 2)))
+        rms = float(np.sqrt(np.mean((at(col) - a[col]) ** 2)))
         out[f"{col}: RMS difference / max abs(eta)"] = rms / float(a[col].abs().max())
-    d = b["cylinder_fx"] - a["cylinder_fx"]
+    d = at("cylinder_fx") - a["cylinder_fx"]
     out["F_x: RMS difference [N/m]"] = float(np.sqrt(np.mean(d ** 2)))
     out["F_x: RMS difference / peak"] = out["F_x: RMS difference [N/m]"] / \
         float(a["cylinder_fx"].abs().max())
