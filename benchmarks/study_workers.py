@@ -13,7 +13,8 @@ Each configuration's wall time covers everything the command does (the cluster's
 stop included); its CPU time is the child process tree's (``RUSAGE_CHILDREN``).  The tables of
 the three are compared: every measure must be the same bits (a run's result does not depend
 on where or with how many threads it ran), only ``wall_s`` and ``cpu_s`` differ.  The machine
-must be quiet (load average below ``QUIET_LOAD``) or the result is marked not valid.
+must be quiet (load average below ``QUIET_LOAD`` at the start, and less than ``BUSY_CORES`` of
+CPU in use over the second before each configuration) or the result is marked not valid.
 
     python -m benchmarks.study_workers [--out reports/bench/study_workers]
 """
@@ -32,7 +33,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from benchmarks.peers.__main__ import QUIET_LOAD
+from benchmarks.peers.__main__ import BUSY_CORES, QUIET_LOAD, busy_cores
 
 STUDY = Path(__file__).with_name("study_workers.toml")
 CONFIGS = (("serial, 1 thread per run", 1, 1),
@@ -52,15 +53,15 @@ def child(spec: dict) -> None:
 
 def timed(spec: dict) -> dict:
     """Wall and CPU time of one configuration, run in a fresh process."""
+    busy = busy_cores()               # the CPU other processes use now (1 s), in cores
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    load = os.getloadavg()[0]
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "benchmarks.study_workers", "--child",
                     json.dumps(spec)], check=True)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall_s": wall, "cpu_s": cpu, "cpu_over_wall": cpu / wall, "load_before": load}
+    return {"wall_s": wall, "cpu_s": cpu, "cpu_over_wall": cpu / wall, "busy_before": busy}
 
 
 def same_results(tables: list[pd.DataFrame]) -> tuple[bool, str]:
@@ -72,8 +73,8 @@ def same_results(tables: list[pd.DataFrame]) -> tuple[bool, str]:
         if "threads" in other:            # the two-thread runs differ in that setting only
             other["threads"] = ref["threads"]
         if not ref.drop(columns=["hash"]).equals(other.drop(columns=["hash"])):
-            return False, "the tables differ in a measure or an outcome"
-    return True, f"the {len(ref)} runs' outcomes and measures are the same bits in all three"
+            return False, "The tables differ in a measure or an outcome"
+    return True, f"The {len(ref)} runs' outcomes and measures are the same bits in all three"
 
 
 def main(argv=None) -> int:
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
                   flush=True)
     same, why = same_results(tables)
     load_end = os.getloadavg()[0]
-    valid = load0 < QUIET_LOAD and all(r["load_before"] < QUIET_LOAD + 1.0 for r in rows)
+    valid = load0 < QUIET_LOAD and all(r["busy_before"] < BUSY_CORES for r in rows)
     res = pd.DataFrame(rows)
     serial = res["wall_s"].iloc[0]
     res["wall / serial (1 thread)"] = res["wall_s"] / serial
@@ -128,7 +129,9 @@ def write_report(path: Path, res: pd.DataFrame, load0: float, load_end: float, v
         f"Commit `{commit_id()}`, {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} "
         f"UTC, {os.cpu_count()} CPUs; load average {load0:.2f} at the start, {load_end:.2f} at "
         f"the end; {'valid' if valid else 'NOT VALID (the machine was not quiet)'}. "
-        "Nothing else ran on the machine (the benchmark refuses to start otherwise).", "",
+        "Before each configuration the CPU in use by every process over one second is "
+        "`busy_before` (in cores; the load average still carries the previous "
+        "configuration's runs).", "",
         "The sweep: `benchmarks/study_workers.toml`, 24 dam breaks at a/20 to T = 2.5 (the a/20 "
         "rung of `studies/comparison/dam_break_front.toml`). Each configuration ran in a fresh "
         "process into an empty folder, one after the other; wall time is the whole command "
