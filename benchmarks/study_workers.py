@@ -66,13 +66,12 @@ def timed(spec: dict) -> dict:
 
 def same_results(tables: list[pd.DataFrame]) -> tuple[bool, str]:
     """Whether every configuration's table holds the same runs with the same measures."""
-    keep = [c for c in tables[0].columns if c not in TIMING and c != "settings"]
+    # the settings and their hash differ in ``threads`` only (a fixed setting, not a column)
+    keep = [c for c in tables[0].columns if c not in TIMING and c not in ("settings", "hash")]
     ref = tables[0].sort_values("run")[keep].reset_index(drop=True)
     for t in tables[1:]:
         other = t.sort_values("run")[keep].reset_index(drop=True)
-        if "threads" in other:            # the two-thread runs differ in that setting only
-            other["threads"] = ref["threads"]
-        if not ref.drop(columns=["hash"]).equals(other.drop(columns=["hash"])):
+        if not ref.equals(other):
             return False, "The tables differ in a measure or an outcome"
     return True, f"The {len(ref)} runs' outcomes and measures are the same bits in all three"
 

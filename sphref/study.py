@@ -168,8 +168,8 @@ def front_error_over_a(rec: RunRecord) -> float:
 
 
 def wave_plateau_error(rec: RunRecord) -> float:
-    """The flume: the largest |plateau / (d A_m / sqrt(g d)) - 1| over the gauges, the wave's
-    plateau against linear long-wave theory (``scenes.cylinder_flume.plateau_ratio``), read
+    """The flume: the largest |plateau ratio - 1| over the gauges, the wave's plateau against
+    linear long-wave theory's on the same rows (``scenes.cylinder_flume.plateau_ratio``), read
     before the reflection from the far wall returns to the gauge; NaN for a run that stopped
     before the plateau reached every gauge."""
     from .scenes.cylinder_flume import plateau_ratio

@@ -225,7 +225,7 @@ def test_the_wave_plateau_error_against_its_definition():
     from sphref.scenes.cylinder_flume import long_wave_elevation
     from sphref.study import RunRecord, measure
     sc = build_scene("cylinder_flume", {"cylinder": "none", "dx": 0.03, "A_m": 0.05,
-                                        "gauges": [0.75, 1.5]})
+                                        "gauges": [0.75, 1.5], "t_d": 3.0})   # a long plateau
     d, L = sc.params["depth"], sc.params["length"]
     c = math.sqrt(9.81 * d)
     t = np.linspace(0.0, 4.0, 4001)
@@ -233,6 +233,8 @@ def test_the_wave_plateau_error_against_its_definition():
     back = t >= (2 * L - 1.5) / c                 # the reflection, at the far gauge
     fake = pd.DataFrame({"t": t, "eta_0.75": 1.1 * lin[0.75],
                          "eta_1.5": np.where(back, 10.0, 0.95 * lin[1.5])})
+    on = lin[1.5] > 0.98 * d * 0.05 / c
+    assert (on & back).any()                      # the reflected rows would be on the plateau
     wave = measure("wave_plateau_error")
     assert wave(RunRecord(sc, fake, sc.fluid, "finished")) == pytest.approx(0.1, rel=1e-9)
     early = fake[fake["t"] < 1.5 / c + 0.1]       # the plateau has not reached x = 1.5 m
