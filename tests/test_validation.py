@@ -114,3 +114,19 @@ def test_flume_compare_against_made_up_runs(tmp_path):
     assert diff["eta_0.75: RMS difference / max abs(eta)"] == pytest.approx(0.1, rel=1e-12)
     assert diff["F_x: RMS difference [N/m]"] == pytest.approx(2.0 * math.sqrt(90 / 181),
                                                               rel=1e-12)
+
+
+def test_the_dispersive_wave_reduces_to_long_wave_theory():
+    """The FFT route with F = kd and k = w / c gives long-wave theory's closed form; Dean &
+    Dalrymple's piston transfer tends to kd for long waves and 2 in deep water, and the
+    dispersion relation's root satisfies it."""
+    from sphref.scenes.cylinder_flume import long_wave_elevation
+    from validation.dispersive_wave import dispersive_elevation, piston_transfer, wavenumber
+    p, d = Piston("half", 0.05, 10.0, 3, 1.0), 0.3
+    t, eta = dispersive_elevation(2.0, 1.5, p, d, dispersive=False)
+    exact = long_wave_elevation(t, 1.5, p, d)
+    assert np.max(np.abs(eta - exact)) < 1e-6 * np.max(exact)
+    assert piston_transfer(1e-4) == pytest.approx(1e-4, rel=1e-6)
+    assert piston_transfer(30.0) == pytest.approx(2.0, rel=1e-12)
+    k = wavenumber(5.0, d)
+    assert 5.0 ** 2 == pytest.approx(9.81 * k * math.tanh(k * d), rel=1e-10)
