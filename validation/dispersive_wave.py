@@ -5,7 +5,7 @@ Linear long-wave theory (``scenes.cylinder_flume.long_wave_elevation``) carries 
 velocity unchanged along the basin.  Linear potential theory keeps the dispersion relation
 w^2 = g k tanh(k d): each frequency of the plate's displacement X(t) makes a progressive wave of
 amplitude F(kd) times its own (the piston wavemaker's height-to-stroke ratio, Dean & Dalrymple,
-*Water wave mechanics for engineers and scientists*, 1991, eq. 6.17),
+*Water wave mechanics for engineers and scientists*, 1991, the chapter on wavemaker theory),
 
     F(kd) = 2 (cosh 2kd - 1) / (sinh 2kd + 2 kd)        (F -> kd for long waves, 2 for deep),
 
