@@ -1,8 +1,9 @@
 """The executor's speed-up, measured: one sweep run serially and on two local workers.
 
 Issue 16's target: two local workers finish a sweep of independent runs in at most 0.6 of the
-serial wall time.  The sweep is ``benchmarks/study_workers.toml`` (24 dam breaks at a/20).  It
-is run three ways, each in a fresh process into its own temporary folder, one after the other:
+serial wall time.  The sweep is the a/20 rung of ``studies/comparison/dam_break_front.toml``
+(24 dam breaks, taken from that file with its ``dx`` axis narrowed to the rung).  It is run three
+ways, each in a fresh process into its own temporary folder, one after the other:
 
 - serial, one thread per run (``--workers 1``: in the process, the runs one after another);
 - two local Dask workers, one single-threaded run on each (``--workers 2``, the default);
@@ -35,7 +36,8 @@ import pandas as pd
 
 from benchmarks.peers.__main__ import BUSY_CORES, QUIET_LOAD, busy_cores
 
-STUDY = Path(__file__).with_name("study_workers.toml")
+STUDY = Path(__file__).resolve().parent.parent / "studies" / "comparison" / "dam_break_front.toml"
+RUNG = {"dx": [0.0073]}                     # a/20
 CONFIGS = (("serial, 1 thread per run", 1, 1),
            ("2 workers, 1 thread each", 2, 1),
            ("serial, 2 threads per run", 1, 2))
@@ -44,11 +46,12 @@ TIMING = ("wall_s", "cpu_s", "commit")
 
 def child(spec: dict) -> None:
     """Run the study in this process (the parent times it)."""
+    from dataclasses import replace
     from sphref.study import execute, load_study
     study = load_study(Path(spec["study"]), out=Path(spec["out"]))
-    if spec["threads"] != 1:
-        study.fixed["threads"] = spec["threads"]
-    execute(study, workers=spec["workers"], progress=False)
+    fixed = study.fixed if spec["threads"] == 1 else {**study.fixed, "threads": spec["threads"]}
+    execute(replace(study, axes={**study.axes, **RUNG}, fixed=fixed), workers=spec["workers"],
+            progress=False)
 
 
 def timed(spec: dict) -> dict:
@@ -98,7 +101,7 @@ def main(argv=None) -> int:
             where = Path(tmp) / f"w{workers}t{threads}"
             r = timed({"study": str(STUDY), "out": str(where), "workers": workers,
                        "threads": threads})
-            table = pd.read_csv(where / "study_workers.csv")
+            table = pd.read_csv(where / f"{STUDY.stem}.csv")
             tables.append(table)
             rows.append({"configuration": label, "workers": workers, "threads per run": threads,
                          **r, "runs": len(table), "sum of run wall_s": table["wall_s"].sum()})
@@ -131,8 +134,8 @@ def write_report(path: Path, res: pd.DataFrame, load0: float, load_end: float, v
         "Before each configuration the CPU in use by every process over one second is "
         "`busy_before` (in cores; the load average still carries the previous "
         "configuration's runs).", "",
-        "The sweep: `benchmarks/study_workers.toml`, 24 dam breaks at a/20 to T = 2.5 (the a/20 "
-        "rung of `studies/comparison/dam_break_front.toml`). Each configuration ran in a fresh "
+        "The sweep: the a/20 rung of `studies/comparison/dam_break_front.toml`, 24 dam breaks "
+        "to T = 2.5. Each configuration ran in a fresh "
         "process into an empty folder, one after the other; wall time is the whole command "
         "(a local cluster's start and stop included), CPU time the process tree's. "
         "(`python -m benchmarks.study_workers`)", "",

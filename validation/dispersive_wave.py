@@ -71,18 +71,20 @@ def dispersive_elevation(t_end: float, x: float, piston, d: float, g: float = G,
 
 
 def main(argv=None) -> int:
+    """The flume's own settings (``flume_settings``) with the wave study's small amplitude."""
+    from .harness import flume_settings
     ap = argparse.ArgumentParser(prog="python -m validation.dispersive_wave")
     ap.add_argument("--A_m", type=float, default=0.05)
-    ap.add_argument("--depth", type=float, default=0.3)
     ap.add_argument("--t-end", type=float, default=1.97)
     ap.add_argument("--gauges", type=float, nargs="+", default=[0.75, 1.5])
     args = ap.parse_args(argv)
-    piston = Piston("half", args.A_m, 10.0, 3, 1.0)
+    s = flume_settings({"A_m": args.A_m})
+    piston = Piston(s["generator"], s["A_m"], s["eta"], s["n"], s["t_d"])
     print("| gauge x [m] | dispersive plateau / long-wave theory's |")
     print("|---|---|")
     for x in args.gauges:
-        t, eta = dispersive_elevation(args.t_end, x, piston, args.depth)
-        print(f"| {x:g} | {plateau_ratio(t, eta, x, piston, args.depth, args.A_m):.4f} |")
+        t, eta = dispersive_elevation(args.t_end, x, piston, s["depth"])
+        print(f"| {x:g} | {plateau_ratio(t, eta, x, piston, s['depth'], s['A_m']):.4f} |")
     return 0
 
 
