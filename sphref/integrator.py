@@ -32,7 +32,7 @@ from .clock import Clock
 from .continuity import continuity_term, reinitialise_density
 from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradient
 from .kernels import kernel_wf
-from .momentum import pressure_term
+from .momentum import corrected_pressure_gradient, pressure_term
 from .neighbourhood import Neighbourhood, NeighbourhoodBuilder
 from .neighbours import build_cells, separation
 from .particles import Fluid
@@ -98,7 +98,7 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
 
 @njit(cache=True, parallel=True)
 def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, bx, by,
-               viscous, diffusion, shifting):
+               viscous, diffusion, shifting, gradient=None):
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
@@ -114,7 +114,10 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
       of the first pass (zeros: Molteni & Colagrossi 2009);
     * ``shifting``: a mask over the fluid; where it is true, also C_a, grad C_a and the
       difference gradients of u, v, rho of particle shifting (sphref.shifting), returned as a
-      (9, nf) array (zero where the mask is false, empty when ``shifting`` is None).
+      (9, nf) array (zero where the mask is false, empty when ``shifting`` is None);
+    * ``gradient = (corrected, p)``: the pressure acceleration of an alternative form
+      (sphref.momentum: the difference form, with ``corrected`` multiplied by L_a^-1) from
+      the pressures ``p`` of every source, instead of eq. (51) (``None``).
     """
     M = np.empty(nf)
     Fx = np.empty(nf)
@@ -124,11 +127,14 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
         form, mu, c0, alpha, beta, u_visc, v_visc = viscous
     if diffusion is not None:
         coef, n_src, gx, gy = diffusion
+    if gradient is not None:
+        corrected, p = gradient
     for a in prange(nf):
         xa, ya, rho_a, ua, va = x[a], y[a], rho[a], u[a], v[a]
         if diffusion is not None:
             gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
+        L11 = L12 = L21 = L22 = sx = sy = 0.0
         c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
         for n in range(start[a], start[a + 1]):
             b = index[n]
@@ -139,7 +145,18 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             w, f = kernel_wf(k, r2)
             wx, wy = f * x_ab, f * y_ab                                 # grad_a W_ab, eq. (23)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
-            px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)           # Eq. (51)
+            if gradient is None:
+                px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)       # Eq. (51)
+            else:
+                px = py = 0.0       # summed apart, corrected after the loop (sphref.momentum)
+                t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], p[b] - p[a], x_ab, y_ab,
+                                                                   wx, wy)
+                L11 += t11
+                L12 += t12
+                L21 += t21
+                L22 += t22
+                sx += tx
+                sy += ty
             if viscous is not None:
                 tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, x_ab, y_ab,
                                       u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
@@ -169,6 +186,10 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             M[a] = sm + coef * sd
         else:
             M[a] = sm
+        if gradient is not None:
+            gpx, gpy = corrected_pressure_gradient(L11, L12, L21, L22, sx, sy, corrected)
+            fx -= gpx / rho_a
+            fy -= gpy / rho_a
         Fx[a] = fx + bx
         Fy[a] = fy + by
         if shifting is not None:
@@ -236,9 +257,11 @@ class Stage:
                 else (np.zeros(ns),) * 2
             diffusion = (diff.coef, ns, gx, gy)
         mask = self.shift_mask(*shift_from, Gu, Gv) if shift_from is not None else None
+        gradient = None if sch.pressure_gradient == "eq51" else \
+            (sch.pressure_gradient == "corrected", p)
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
                                       Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
-                                      viscous, diffusion, mask)
+                                      viscous, diffusion, mask, gradient)
         extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
         if extra is not None:
             Fx += extra[0]

@@ -1,4 +1,20 @@
-"""Momentum: the pressure acceleration of eqs. (28)/(51) and the body force b = (0, -g)."""
+"""Momentum: the pressure acceleration of eqs. (28)/(51) and the body force b = (0, -g).
+
+Beside eq. (51) (``pressure_gradient = eq51``, the paper, the default) two alternatives of the
+pressure acceleration -grad p / rho, under their own names:
+
+* ``difference``: -(1/rho_a) sum_b V_b (p_b - p_a) grad_a W_ab (the difference form, Monaghan
+  1992, eq. 2.11 with the density taken out): exact for a constant pressure on any
+  arrangement of particles (the zeroth-order error of eq. 51, p_a sum_b V_b grad_a W_ab, is
+  gone), but not antisymmetric in a and b, so momentum is no longer conserved pair by pair;
+* ``corrected``: the same sum multiplied by L_a^-1, L_a = sum_b V_b x_ba (x) grad_a W_ab (the
+  kernel-gradient correction of Randles & Libersky 1996 and Bonet & Lok 1999, used in the
+  momentum equation by Oger et al. 2007): exact for a linear pressure on any arrangement, so a
+  hydrostatic pressure is balanced by gravity particle by particle, also at a free surface and
+  in a disordered packing.
+
+Both sum over every source (fluid, mirrors, a cylinder's virtual particles) as eq. (51) does.
+"""
 from __future__ import annotations
 
 import math
@@ -17,6 +33,23 @@ def pressure_term(m_b, pa_rho2, pb_rho2, wx, wy):
     """
     c = -m_b * (pa_rho2 + pb_rho2)  # Eq. (51)
     return c * wx, c * wy
+
+
+PRESSURE_GRADIENTS = ("eq51", "difference", "corrected")
+
+
+@njit(cache=True, inline="always")
+def corrected_pressure_gradient(L11, L12, L21, L22, sx, sy, corrected):
+    """<grad p>_a from the sums sx, sy = sum_b V_b (p_b - p_a) grad_a W_ab and the matrix
+    L_a = sum_b V_b x_ba (x) grad_a W_ab (``diffusion.renormalisation_terms`` sums both):
+    L_a^-1 (sx, sy) with ``corrected`` (Bonet & Lok 1999), (sx, sy) itself without (the
+    difference form, Monaghan 1992).  Where L_a is singular (a particle with too few
+    neighbours to span the plane) the uncorrected sum."""
+    if corrected:
+        det = L11 * L22 - L12 * L21
+        if det != 0.0 and abs(det) > 1e-12 * (abs(L11 * L22) + abs(L12 * L21)):
+            return (L22 * sx - L12 * sy) / det, (-L21 * sx + L11 * sy) / det
+    return sx, sy
 
 
 def body_force(gravity: float):

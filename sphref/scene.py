@@ -16,6 +16,7 @@ import numpy as np
 from .boundaries import METHODS as CYLINDER_METHODS
 from .cylinder import PRESSURES as CYLINDER_PRESSURES, SAMPLINGS as CYLINDER_SAMPLINGS
 from .kernels import KERNEL_EVALS, KERNEL_IDS, Kernel
+from .momentum import PRESSURE_GRADIENTS
 from .neighbours import OPEN, Box
 from .particles import Fluid
 from .diffusion import FORMS as DIFFUSION_FORMS
@@ -144,6 +145,12 @@ SOLVER_PARAMS = (
           0.0, 1.0, auto=float),
     Param("force_dt", False, "-", "accept a fixed dt that breaks a stability limit"),
     Param("cfl", 0.25, "-", "acoustic Courant number of the automatic dt", 0.01, 1.0),
+    Param("pressure_gradient", "eq51", "-",
+          "pressure acceleration: eq51 (the paper), difference (Monaghan 1992) or corrected "
+          "(the difference form times L^-1, Bonet & Lok 1999: exact for a linear pressure on "
+          "any arrangement; momentum not conserved pair by pair, unstable at a free surface, "
+          "the cylinder's pair force stays eq. 51's reaction; sphref.momentum, docs/choices.md)",
+          choices=PRESSURE_GRADIENTS),
     Param("xsph_eps", 0.5, "-", "XSPH coefficient of eq. (52); 0.5 is the paper's form, 0 is off",
           0.0, 1.0),
     Param("reinit_every", 30, "steps", "density_filter = reinit: eq. (53) every N steps; 0 = never",

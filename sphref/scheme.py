@@ -142,6 +142,7 @@ class Scheme:
     reflect_cylinder: bool             # wall_crossing = reflect at the cylinder's surface
     cylinder: str | None               # the cylinder's boundary, in words
     forcing: str | None = None         # what drives the flow over time (a ramp, a piston)
+    pressure_gradient: str = "eq51"    # the pressure acceleration (sphref.momentum)
     notes: tuple = field(default=())   # the scene's own set-up (box, initial pressure)
 
     @property
@@ -159,7 +160,9 @@ class Scheme:
     def terms(self) -> list[str]:
         """The active terms in words (``scene.toml``'s ``active_terms``)."""
         xsph = f"XSPH (52) eps={self.xsph}" if self.xsph is not None else None
-        words = ["continuity (50)", "pressure (51)",
+        pressure = "pressure (51)" if self.pressure_gradient == "eq51" else \
+            f"pressure gradient {self.pressure_gradient} (sphref.momentum)"
+        words = ["continuity (50)", pressure,
                  self.body.describe() if self.body is not None else None, xsph,
                  *(part.describe() if part is not None else None
                    for part in (self.viscous, self.density, self.shifting, self.walls)),
@@ -207,4 +210,5 @@ def scheme_of(scene) -> Scheme:
                   if shifting != "none" else None,
                   walls=walls, reflect_cylinder=s["wall_crossing"] == "reflect",
                   cylinder=cylinder, forcing=describe() if describe is not None else None,
+                  pressure_gradient=s["pressure_gradient"],
                   notes=tuple(getattr(scene, "notes", ())))
