@@ -167,15 +167,14 @@ def front_error_over_a(rec: RunRecord) -> float:
     return front_error(s["T_sqrt_2g_over_a"].to_numpy(), s["front_over_a"].to_numpy())
 
 
-def wave_plateau_error(rec: RunRecord) -> float:
-    """The flume: the largest |plateau ratio - 1| over the gauges, the wave's plateau against
-    linear long-wave theory's on the same rows (``scenes.cylinder_flume.plateau_ratio``), read
-    before the reflection from the far wall returns to the gauge; NaN for a run that stopped
-    before the plateau reached every gauge."""
+def _wave_plateau_error(rec: RunRecord, theory: str) -> float:
+    """The largest |plateau ratio - 1| over the flume's gauges against ``theory``
+    (``scenes.cylinder_flume.plateau_ratio``), read before the reflection from the far wall
+    returns to the gauge; NaN for a run that stopped before the plateau reached every gauge."""
     from .scenes.cylinder_flume import plateau_ratio
     p, s = rec.scene.params, rec.series
     if "A_m" not in p or not p.get("gauges"):
-        raise ValueError("measure 'wave_plateau_error' needs the flume's piston and gauges")
+        raise ValueError("the wave_plateau_error measures need the flume's piston and gauges")
     d, g = float(p["depth"]), _gravity(rec)
     c = math.sqrt(g * d)
     t = s["t"].to_numpy()
@@ -183,15 +182,29 @@ def wave_plateau_error(rec: RunRecord) -> float:
     for gx in p["gauges"]:
         before = t < (2.0 * float(p["length"]) - gx) / c
         ratios.append(plateau_ratio(t[before], s[f"eta_{gx:g}"].to_numpy()[before], gx,
-                                    rec.scene.forcing, d, float(p["A_m"]), g))
+                                    rec.scene.forcing, d, float(p["A_m"]), g, theory))
     return float(np.max(np.abs(np.array(ratios) - 1.0)))     # NaN if a gauge has no plateau
+
+
+def wave_plateau_error(rec: RunRecord) -> float:
+    """The flume: the wave's plateau against linear long-wave theory's on the same rows (the
+    largest |ratio - 1| over the gauges, :func:`_wave_plateau_error`).  Long-wave theory
+    leaves out dispersion: on the flume's wave (A_m = 0.05, d = 0.3 m) linear dispersive theory
+    is 1.2 % and 8.7 % above it at x = 0.75 and 1.5 m."""
+    return _wave_plateau_error(rec, "long_wave")
+
+
+def wave_plateau_error_dispersive(rec: RunRecord) -> float:
+    """The same against linear dispersive theory (``scenes.cylinder_flume.
+    dispersive_elevation``: the piston's transfer per frequency, Dean & Dalrymple 1991)."""
+    return _wave_plateau_error(rec, "dispersive")
 
 
 MEASURES: dict[str, Callable[[RunRecord], float]] = {
     f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
                             speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
                             wall_crossings, front_error_over_a, energy_change_over_peak_ke,
-                            wave_plateau_error)}
+                            wave_plateau_error, wave_plateau_error_dispersive)}
 
 
 SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}

@@ -239,3 +239,36 @@ def test_the_wave_plateau_error_against_its_definition():
     assert wave(RunRecord(sc, fake, sc.fluid, "finished")) == pytest.approx(0.1, rel=1e-9)
     early = fake[fake["t"] < 1.5 / c + 0.1]       # the plateau has not reached x = 1.5 m
     assert np.isnan(wave(RunRecord(sc, early, sc.fluid, "unstable")))
+
+
+def test_the_dispersive_wave_plateau_error_against_its_definition():
+    """A record that is linear dispersive theory (computed apart, on its own time grid) has a
+    dispersive plateau error of interpolation's round-off, and a long-wave one equal to the
+    worse gauge's mean over long-wave theory's mean on its plateau rows (dispersion: several
+    %); the same record times 1.05 a dispersive error of 0.05."""
+    import numpy as np
+    from sphref.scenes import build_scene
+    from sphref.scenes.cylinder_flume import dispersive_elevation, long_wave_elevation
+    from sphref.study import RunRecord, measure
+    sc = build_scene("cylinder_flume", {"cylinder": "none", "dx": 0.03, "A_m": 0.05,
+                                        "gauges": [0.75, 1.5]})
+    d = sc.params["depth"]
+    t = np.linspace(0.0, 1.9, 951)
+    eta = {}
+    for gx in (0.75, 1.5):
+        tt, ee = dispersive_elevation(2.0, gx, sc.forcing, d)
+        eta[gx] = np.interp(t, tt, ee)
+    fake = pd.DataFrame({"t": t, "eta_0.75": eta[0.75], "eta_1.5": eta[1.5]})
+    rec = RunRecord(sc, fake, sc.fluid, "finished")
+    assert measure("wave_plateau_error_dispersive")(rec) < 1e-3
+    c = np.sqrt(9.81 * d)
+    by_hand = []
+    for gx in (0.75, 1.5):
+        lin = long_wave_elevation(t, gx, sc.forcing, d)
+        on = (lin > 0.98 * d * 0.05 / c) & (t < (2 * sc.params["length"] - gx) / c)
+        by_hand.append(abs(eta[gx][on].mean() / lin[on].mean() - 1.0))
+    assert max(by_hand) > 0.03
+    assert measure("wave_plateau_error")(rec) == pytest.approx(max(by_hand), rel=1e-9)
+    scaled = RunRecord(sc, fake.assign(**{"eta_0.75": 1.05 * eta[0.75], "eta_1.5": 1.05 * eta[1.5]}),
+                       sc.fluid, "finished")
+    assert measure("wave_plateau_error_dispersive")(scaled) == pytest.approx(0.05, abs=1e-3)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ..eos import tait_column_density
 from ..fill import place_cylinder
@@ -143,11 +144,74 @@ def long_wave_elevation(t, x, piston, d, g=9.81):
     return d / c * piston.velocity(np.asarray(t) - x / c)
 
 
-def plateau_ratio(t, eta, x, piston, d, A_m, g=9.81) -> float:
+def plateau_ratio(t, eta, x, piston, d, A_m, g=9.81, theory="long_wave") -> float:
     """The wave's plateau at gauge x against linear theory: the mean of the measured elevation
-    over the theory's mean on the same rows, those where the theory is within 2 % of its
-    plateau d A_m / sqrt(g d) (the theory's own mean there is about 0.987 of it: the pulse
-    approaches A_m from below); NaN if the record does not reach the plateau."""
+    over the theory's mean on the same rows, those where long-wave theory is within 2 % of its
+    plateau d A_m / sqrt(g d) (its own mean there is about 0.987 of it: the pulse approaches
+    A_m from below); NaN if the record does not reach the plateau.  ``theory``: long_wave
+    (:func:`long_wave_elevation`) or dispersive (:func:`dispersive_elevation`, interpolated to
+    the record's times), on the same rows."""
+    t = np.asarray(t, float)
     lin = long_wave_elevation(t, x, piston, d, g)
     on = lin > 0.98 * d * A_m / math.sqrt(g * d)
-    return float(np.mean(np.asarray(eta)[on]) / np.mean(lin[on])) if on.any() else math.nan
+    if not on.any():
+        return math.nan
+    if theory == "long_wave":
+        ref = lin
+    elif theory == "dispersive":
+        tt, ee = dispersive_elevation(float(t[on].max()) + 0.01, x, piston, d, g)
+        ref = np.interp(t, tt, ee)
+    else:
+        raise ValueError(f"plateau_ratio: theory={theory!r}; allowed: long_wave, dispersive")
+    return float(np.mean(np.asarray(eta)[on]) / np.mean(ref[on]))
+
+
+# -- linear dispersive theory of the piston's wave ---------------------------------------------
+# Long-wave theory carries the plate's velocity unchanged along the basin.  Linear potential
+# theory keeps the dispersion relation w^2 = g k tanh(k d): each frequency of the plate's
+# displacement X(t) makes a progressive wave of F(kd) times its amplitude (the piston
+# wavemaker's height-to-stroke ratio, Dean & Dalrymple, *Water wave mechanics for engineers and
+# scientists*, 1991, the chapter on wavemaker theory), F(kd) = 2 (cosh 2kd - 1) /
+# (sinh 2kd + 2 kd) (kd for long waves, 2 for deep water), in phase with the plate's velocity:
+# eta_hat(x, w) = i F(kd) X_hat(w) exp(-i k x).  The evanescent modes decay as exp(-pi x / d),
+# below 1e-3 at the first gauge 2.5 d from the plate, and are left out.
+
+
+def piston_transfer(kd):
+    """Dean & Dalrymple's (1991) piston wavemaker: wave height over stroke, 2 (cosh 2kd - 1) /
+    (sinh 2kd + 2kd); kd for long waves, 2 in deep water."""
+    kd = np.minimum(np.asarray(kd, float), 50.0)      # 2 to round-off beyond
+    with np.errstate(invalid="ignore"):
+        F = 2.0 * (np.cosh(2 * kd) - 1.0) / (np.sinh(2 * kd) + 2 * kd)
+    return np.where(kd > 0.0, F, 0.0)
+
+
+def wavenumber(w: float, d: float, g: float = 9.81) -> float:
+    """The root k of w^2 = g k tanh(k d)."""
+    if w <= 0.0:
+        return 0.0
+    deep, shallow = w * w / g, w / math.sqrt(g * d)
+    if deep * d > 20.0:
+        return deep
+    return brentq(lambda k: g * k * math.tanh(k * d) - w * w, 0.5 * shallow, 2 * (deep + shallow))
+
+
+def dispersive_elevation(t_end: float, x: float, piston, d: float, g: float = 9.81,
+                         window: float = 40.0, n: int = 2 ** 16, dispersive: bool = True):
+    """(t, eta) of the progressive wave at x from t = 0 to t_end.  The plate's displacement is
+    brought back to rest smoothly after window/2 so that the FFT's period holds it.
+    ``dispersive = False`` gives long-wave theory by the same route (a check)."""
+    t = np.arange(n) * window / n
+    X = piston.displacement(t)
+    half = t >= 0.5 * window
+    X = np.where(half, X[np.argmax(half)] * np.exp(-((t - 0.5 * window) / 3.0) ** 2), X)
+    w = 2 * math.pi * np.fft.rfftfreq(n, window / n)
+    if dispersive:
+        k = np.array([wavenumber(wi, d, g) for wi in w])
+        F = piston_transfer(k * d)
+    else:
+        k = w / math.sqrt(g * d)
+        F = k * d
+    eta = np.fft.irfft(1j * F * np.fft.rfft(X) * np.exp(-1j * k * x), n)
+    keep = t <= t_end
+    return t[keep], eta[keep]
