@@ -200,11 +200,39 @@ def wave_plateau_error_dispersive(rec: RunRecord) -> float:
     return _wave_plateau_error(rec, "dispersive")
 
 
+def _cylinder_force_error(rec: RunRecord, column: str) -> float:
+    """The stream past the cylinder: |mean F_x / mean reference - 1| over the rows from s = a/8
+    to the end (``scenes.cylinder_stream.reference_force``: potential flow corrected for the
+    blockage and the weak compressibility; the ``F_ratio_window_mean`` of the verification case
+    ``potential_flow_cylinder``); NaN for a run that stopped before its end time."""
+    from .scenes.cylinder_stream import reference_force
+    s, p = rec.series, rec.scene.params
+    if "s_stream" not in s or column not in s:
+        raise ValueError("the cylinder_force_error measures need the stream's s_stream and the "
+                         "cylinder's force columns (scene cylinder_stream with a cylinder)")
+    if rec.outcome != "finished":
+        return math.nan
+    window = s[s["s_stream"] >= 0.125 * 0.5 * float(p["cylinder_d"])]
+    return abs(float(window[column].mean() / reference_force(rec.scene, window["t"]).mean()) - 1.0)
+
+
+def cylinder_force_error(rec: RunRecord) -> float:
+    """The pair force (the series' ``cylinder_fx``: what the fluid receives) against the
+    reference, :func:`_cylinder_force_error`."""
+    return _cylinder_force_error(rec, "cylinder_fx")
+
+
+def cylinder_force_error_sampled(rec: RunRecord) -> float:
+    """The resultant of the sampled surface pressure p(theta) against the reference."""
+    return _cylinder_force_error(rec, "cylinder_fx_sampled")
+
+
 MEASURES: dict[str, Callable[[RunRecord], float]] = {
     f.__name__: f for f in (t_reached, steps, speed_final_over_sqrt_gH, peak_speed_over_sqrt_gH,
                             speed_final_over_peak, mass_drift, density_deviation_max, kinetic_energy_final,
                             wall_crossings, front_error_over_a, energy_change_over_peak_ke,
-                            wave_plateau_error, wave_plateau_error_dispersive)}
+                            wave_plateau_error, wave_plateau_error_dispersive,
+                            cylinder_force_error, cylinder_force_error_sampled)}
 
 
 SERIES_MEASURES = {"final": lambda c: c.iloc[-1], "max": lambda c: c.max(), "min": lambda c: c.min()}

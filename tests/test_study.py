@@ -272,3 +272,36 @@ def test_the_dispersive_wave_plateau_error_against_its_definition():
     scaled = RunRecord(sc, fake.assign(**{"eta_0.75": 1.05 * eta[0.75], "eta_1.5": 1.05 * eta[1.5]}),
                        sc.fluid, "finished")
     assert measure("wave_plateau_error_dispersive")(scaled) == pytest.approx(0.05, abs=1e-3)
+
+
+def test_the_cylinder_force_error_against_its_definition():
+    """A series whose force is the corrected reference (blockage, compressibility) computed
+    here from its closed parts has an error of round-off; 1.1 times it (the pair force) or 0.95
+    times it (the sampled force) 0.1 and 0.05; rows before s = a/8 are not read; a run that
+    stopped early has none."""
+    import math
+    import numpy as np
+    from scipy.special import h2vp, hankel2
+    from sphref.scenes import build_scene
+    from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing
+    from sphref.study import RunRecord, measure
+    sc = build_scene("cylinder_stream", {"d_over_dx": 6})
+    a, H = 0.05, 0.8
+    c = math.pi * a * a / (H * H)
+    assert blockage_factor(a, H) == pytest.approx((1 - c) / (1 + c), rel=1e-15)
+    # R(ka) -> 1 for a compact cylinder at low frequency: the lag vanishes at large c0
+    z = 1e-3
+    assert (-hankel2(1, z) / (z * h2vp(1, z))).real == pytest.approx(1.0, abs=1e-5)
+    stream = sc.forcing
+    t = np.linspace(0.0, sc.t_end, 400)
+    f = np.array([stream.f(ti) for ti in t])       # incompressible limit: the body force itself
+    assert np.allclose(compressible_forcing(stream, 1e4, a, t), f, atol=1e-3 * stream.f0)
+    F = 1000.0 * math.pi * a * a * blockage_factor(a, H) * compressible_forcing(stream, sc.c0, a, t)
+    s = np.array([stream.s(ti) for ti in t])
+    early = s < a / 8
+    fake = pd.DataFrame({"t": t, "s_stream": s, "cylinder_fx": np.where(early, 50.0, 1.1 * F),
+                         "cylinder_fx_sampled": 0.95 * F})
+    rec = RunRecord(sc, fake, sc.fluid, "finished")
+    assert measure("cylinder_force_error")(rec) == pytest.approx(0.1, rel=1e-9)
+    assert measure("cylinder_force_error_sampled")(rec) == pytest.approx(0.05, rel=1e-9)
+    assert np.isnan(measure("cylinder_force_error")(RunRecord(sc, fake, None, "unstable")))

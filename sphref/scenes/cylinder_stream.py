@@ -1,6 +1,8 @@
 """A fixed cylinder in a stream started from rest by a body force."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..fill import place_cylinder
@@ -73,3 +75,44 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
                    box=periodic_box((0.0, H), None), domain=(0.0, H, 0.0, H),
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
                    diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl, forcing=stream)
+
+# -- the reference of the early flow ----------------------------------------------------------
+# Potential flow past the cylinder in the periodic channel, corrected for the blockage and for
+# the weak compressibility (docs/cylinder.md, section 4): F = rho pi a^2 f_c (1 - c) / (1 + c).
+
+def blockage_factor(a: float, H: float) -> float:
+    """F / (rho pi a^2 f) for the square array of cylinders that the periodic channel with
+    mirror walls makes (period L = H): (1 - c) / (1 + c), c = pi a^2 / H^2 (docs/cylinder.md)."""
+    c = math.pi * a * a / (H * H)
+    return (1.0 - c) / (1.0 + c)
+
+
+def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
+                         length: float = 40.0) -> np.ndarray:
+    """The body force as the weakly compressible fluid answers it at the surface: f convolved
+    with R(ka) = -H1(ka) / (ka H1'(ka)), k = omega / c0 (the compact acoustic dipole a rigid
+    cylinder radiates in a uniformly accelerated stream; docs/cylinder.md).
+
+    The ramp's derivative f' is compact, so R is applied to f' by an FFT over ``length``
+    seconds (zero-padded) and integrated back; numpy's e^{+i omega t} convention makes the
+    outgoing wave H2 = conj(H1).  Free field: valid until the periodic images' waves return.
+    """
+    from scipy.special import h2vp, hankel2
+    n = int(round(length / dt))
+    t = np.arange(n) * dt
+    T = stream.T
+    fp = np.where(t < T, stream.f0 * 0.5 * math.pi / T * np.sin(math.pi * t / T), 0.0)
+    z = 2.0 * math.pi * np.fft.rfftfreq(n, dt) * a / c0
+    R = np.ones(z.size, dtype=complex)
+    R[1:] = -hankel2(1, z[1:]) / (z[1:] * h2vp(1, z[1:]))
+    f_c = np.cumsum(np.fft.irfft(np.fft.rfft(fp) * R, n)) * dt
+    return np.interp(np.asarray(times, float), t, f_c)
+
+
+def reference_force(scene, times) -> np.ndarray:
+    """F_x of the corrected reference at ``times`` [N/m]: rho0 pi a^2 (1 - c)/(1 + c) times the
+    body force as the weakly compressible fluid answers it (:func:`compressible_forcing`)."""
+    a, H = 0.5 * scene.params["cylinder_d"], scene.params["domain_over_d"] * scene.params["cylinder_d"]
+    return scene.params["rho0"] * math.pi * a * a * blockage_factor(a, H) * \
+        compressible_forcing(scene.forcing, scene.c0, a, times)
+

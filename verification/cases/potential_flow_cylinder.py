@@ -19,6 +19,7 @@ from sphref.scenes import build_scene
 from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
 from sphref.scenes.common import scene_kernel
+from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing
 
 from ..harness import RECORD, Case, Expect
 
@@ -179,35 +180,6 @@ def _far_pressure(fluid, p, xc, L):
     """Mean fluid pressure at least L/4 from the cylinder along x (periodic distance)."""
     d = np.abs((fluid.x - xc + 0.5 * L) % L - 0.5 * L)
     return float(np.mean(p[d >= 0.25 * L]))
-
-
-def blockage_factor(a: float, H: float) -> float:
-    """F / (rho pi a^2 f) for the square array of cylinders that the periodic channel with
-    mirror walls makes (period L = H): (1 - c) / (1 + c), c = pi a^2 / H^2 (docs/cylinder.md)."""
-    c = math.pi * a * a / (H * H)
-    return (1.0 - c) / (1.0 + c)
-
-
-def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
-                         length: float = 40.0) -> np.ndarray:
-    """The body force as the weakly compressible fluid answers it at the surface: f convolved
-    with R(ka) = -H1(ka) / (ka H1'(ka)), k = omega / c0 (the compact acoustic dipole a rigid
-    cylinder radiates in a uniformly accelerated stream; docs/cylinder.md).
-
-    The ramp's derivative f' is compact, so R is applied to f' by an FFT over ``length``
-    seconds (zero-padded) and integrated back; numpy's e^{+i omega t} convention makes the
-    outgoing wave H2 = conj(H1).  Free field: valid until the periodic images' waves return.
-    """
-    from scipy.special import h2vp, hankel2
-    n = int(round(length / dt))
-    t = np.arange(n) * dt
-    T = stream.T
-    fp = np.where(t < T, stream.f0 * 0.5 * math.pi / T * np.sin(math.pi * t / T), 0.0)
-    z = 2.0 * math.pi * np.fft.rfftfreq(n, dt) * a / c0
-    R = np.ones(z.size, dtype=complex)
-    R[1:] = -hankel2(1, z[1:]) / (z[1:] * h2vp(1, z[1:]))
-    f_c = np.cumsum(np.fft.irfft(np.fft.rfft(fp) * R, n)) * dt
-    return np.interp(np.asarray(times, float), t, f_c)
 
 
 def measure_dynamic(method: str, n: int) -> dict:
