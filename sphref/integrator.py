@@ -149,14 +149,14 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                 px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)       # Eq. (51)
             else:
                 px = py = 0.0       # summed apart, corrected after the loop (sphref.momentum)
-                t11, t12, t21, t22, tx, ty = renormalisation_terms(V[b], p[b] - p[a], x_ab, y_ab,
+                l11, l12, l21, l22, qx, qy = renormalisation_terms(V[b], p[b] - p[a], x_ab, y_ab,
                                                                    wx, wy)
-                L11 += t11
-                L12 += t12
-                L21 += t21
-                L22 += t22
-                sx += tx
-                sy += ty
+                L11 += l11
+                L12 += l12
+                L21 += l21
+                L22 += l22
+                sx += qx
+                sy += qy
             if viscous is not None:
                 tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, x_ab, y_ab,
                                       u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,

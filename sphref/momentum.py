@@ -4,7 +4,7 @@ Beside eq. (51) (``pressure_gradient = eq51``, the paper, the default) two alter
 pressure acceleration -grad p / rho, under their own names:
 
 * ``difference``: -(1/rho_a) sum_b V_b (p_b - p_a) grad_a W_ab (the difference form, Monaghan
-  1992, eq. 2.11 with the density taken out): exact for a constant pressure on any
+  1992): exact for a constant pressure on any
   arrangement of particles (the zeroth-order error of eq. 51, p_a sum_b V_b grad_a W_ab, is
   gone), but not antisymmetric in a and b, so momentum is no longer conserved pair by pair;
 * ``corrected``: the same sum multiplied by L_a^-1, L_a = sum_b V_b x_ba (x) grad_a W_ab (the
