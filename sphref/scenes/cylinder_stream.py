@@ -76,9 +76,11 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
                    u_max=u_max, c0=c0, P0=P0, t_end=t_end, body_force=(f0, 0.0),
                    diagnostics=diagnostics, body_ramp=stream.ramp, cylinder=cyl, forcing=stream)
 
+
 # -- the reference of the early flow ----------------------------------------------------------
 # Potential flow past the cylinder in the periodic channel, corrected for the blockage and for
 # the weak compressibility (docs/cylinder.md, section 4): F = rho pi a^2 f_c (1 - c) / (1 + c).
+
 
 def blockage_factor(a: float, H: float) -> float:
     """F / (rho pi a^2 f) for the square array of cylinders that the periodic channel with
@@ -112,7 +114,7 @@ def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
 def reference_force(scene, times) -> np.ndarray:
     """F_x of the corrected reference at ``times`` [N/m]: rho0 pi a^2 (1 - c)/(1 + c) times the
     body force as the weakly compressible fluid answers it (:func:`compressible_forcing`)."""
-    a, H = 0.5 * scene.params["cylinder_d"], scene.params["domain_over_d"] * scene.params["cylinder_d"]
+    D = scene.params["cylinder_d"]
+    a, H = 0.5 * D, scene.params["domain_over_d"] * D
     return scene.params["rho0"] * math.pi * a * a * blockage_factor(a, H) * \
         compressible_forcing(scene.forcing, scene.c0, a, times)
-
