@@ -19,7 +19,7 @@ from sphref.scenes import build_scene
 from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
 from sphref.scenes.common import scene_kernel
-from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing
+from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing, reference_force
 
 from ..harness import RECORD, Case, Expect
 
@@ -238,8 +238,7 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["sampled_pairs_disagreement"] = abs(worst("sampled_over_pairs") - 1.0)
     if not ser.empty:
         window = ser[ser["s_stream"] >= FRACTIONS[0] * A]
-        F_th = RHO0 * math.pi * A * A * block * compressible_forcing(stream, scene.c0, A,
-                                                                     window["t"])
+        F_th = reference_force(scene, window["t"])       # the study measure's reference too
         out["F_ratio_window_mean"] = float(window["cylinder_fx"].mean() / F_th.mean())
         out["gap_min_over_dx"] = float(ser["cylinder_gap_min_over_dx"].min())
         out["cylinder_reflections"] = float(ser["cylinder_reflections"].max())
