@@ -120,8 +120,8 @@ def test_the_dispersive_wave_reduces_to_long_wave_theory():
     """The FFT route with F = kd and k = w / c gives long-wave theory's closed form; Dean &
     Dalrymple's piston transfer tends to kd for long waves and 2 in deep water, and the
     dispersion relation's root satisfies it."""
-    from sphref.scenes.cylinder_flume import long_wave_elevation
-    from sphref.scenes.cylinder_flume import dispersive_elevation, piston_transfer, wavenumber
+    from sphref.scenes.cylinder_flume import (dispersive_elevation, long_wave_elevation,
+                                              piston_transfer, wavenumber)
     p, d = Piston("half", 0.05, 10.0, 3, 1.0), 0.3
     t, eta = dispersive_elevation(2.0, 1.5, p, d, dispersive=False)
     exact = long_wave_elevation(t, 1.5, p, d)

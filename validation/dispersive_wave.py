@@ -1,19 +1,9 @@
 """``python -m validation.dispersive_wave``: the piston's wave by linear *dispersive* (potential)
 theory, against linear long-wave theory, at the flume's gauges.
 
-Linear long-wave theory (``scenes.cylinder_flume.long_wave_elevation``) carries the plate's
-velocity unchanged along the basin.  Linear potential theory keeps the dispersion relation
-w^2 = g k tanh(k d): each frequency of the plate's displacement X(t) makes a progressive wave of
-amplitude F(kd) times its own (the piston wavemaker's height-to-stroke ratio, Dean & Dalrymple,
-*Water wave mechanics for engineers and scientists*, 1991, the chapter on wavemaker theory),
-
-    F(kd) = 2 (cosh 2kd - 1) / (sinh 2kd + 2 kd)        (F -> kd for long waves, 2 for deep),
-
-in phase with the plate's velocity, so eta_hat(x, w) = i F(kd) X_hat(w) exp(-i k x) (the
-evanescent modes decay as exp(-pi x / d): below 1e-3 at the first gauge, 2.5 d from the plate,
-and are left out).  Computed by FFT over a long window (``scenes.cylinder_flume.
-dispersive_elevation``, beside long-wave theory: the ``wave_plateau_error_dispersive`` measure
-uses it too).  Printed: the plateau ratio of
+The theory (Dean & Dalrymple's piston transfer per frequency, by FFT) is
+``scenes.cylinder_flume.dispersive_elevation``, beside long-wave theory; the
+``wave_plateau_error_dispersive`` measure uses it too.  Printed: the plateau ratio of
 ``plateau_ratio`` (the same rows and definition as the ``wave`` study and the
 ``wave_plateau_error`` measure) of the dispersive elevation against long-wave theory, per gauge.
 """
