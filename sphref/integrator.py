@@ -11,8 +11,10 @@ then makes two gather passes over it:
    term by term, with the viscous term, the density diffusion and the particle-shifting
    gradients where the scene has them.
 
-Each pass evaluates the kernel once per pair (``kernel_wf``: one exponential) and adds the
-named pair terms of the modules that hold them.  Only what the scene needs is computed: no
+Each pass evaluates the kernel once per pair and adds the named pair terms of the modules that
+hold them.  For the Gaussians a particle's row of exponentials is computed first, in a loop of
+its own (:func:`row_exponentials`), which the compiler vectorises; the sum over the row then
+reads W and F from it (``kernel_wf_at``).  Only what the scene needs is computed: no
 ghosts without walls, no first pass without XSPH or renormalised diffusion, a term that is
 off is skipped, not multiplied by zero (an inviscid scene never evaluates a viscous term), no
 cylinder solve without a cylinder.  With a cylinder (``sphref.cylinder``) its virtual
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -31,7 +34,7 @@ from .boundaries import make_boundary
 from .clock import Clock
 from .continuity import continuity_term, reinitialise_density
 from .diffusion import diffusion_term, renormalisation_terms, renormalised_gradient
-from .kernels import kernel_wf
+from .kernels import exp_of_q2, is_gaussian, kernel_wf_at
 from .momentum import corrected_pressure_gradient, pressure_term
 from .neighbourhood import Neighbourhood, NeighbourhoodBuilder
 from .neighbours import build_cells, separation
@@ -44,8 +47,31 @@ from .walls import reflect_crossed
 from .xsph import xsph_term
 
 
+def scratch_rows(start: np.ndarray) -> np.ndarray:
+    """One scratch row per thread (numba's thread ids), as long as the longest row of the
+    neighbour list with row starts ``start``: where the pair passes put a row's exponentials."""
+    longest = int(np.max(np.diff(start))) if start.size > 1 else 0
+    return np.empty((numba.config.NUMBA_NUM_THREADS, longest))
+
+
+@njit(cache=True, inline="always")
+def row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e):
+    """e[n - n0] = exp(-|x_a - x_b|^2 / h^2) for the row entries n0 <= n < n1 of a Gaussian
+    kernel ``k`` (nothing for the others): first q^2 (gathered), then the exponentials in a
+    loop without gathers or branches, which runs four at a time (``kernels.exp_minus``).
+    Entries in the list's skin, beyond the support, are computed at q = R and never read."""
+    if not is_gaussian(k):
+        return
+    for j in range(n1 - n0):
+        b = index[n0 + j]
+        x_ab, y_ab = separation(xa, ya, x[b], y[b], box)
+        e[j] = min((x_ab * x_ab + y_ab * y_ab) * k.inv_h2, k.R * k.R)
+    for j in range(n1 - n0):
+        e[j] = exp_of_q2(k, e[j])
+
+
 @njit(cache=True, parallel=True)
-def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
+def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_src):
     """The first gather pass of a stage: G_a of eq. (52) and, with ``n_src``, the
     renormalised density gradient <grad rho>^L_a that the delta-SPH form of Antuono et al.
     (2010) needs in the second pass (sphref.diffusion).
@@ -53,7 +79,8 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
     Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``), b != a.
     ``V`` = m / rho of every source.  A term that is off is passed as ``None`` (see
     :func:`rates_pass`): ``eps = None`` leaves G = v (no XSPH sum), ``n_src = None`` computes no
-    gradient.  Returns Gu, Gv, gx, gy (gx, gy empty without the gradient).
+    gradient.  ``rows``: one scratch row per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
+    gy (gx, gy empty without the gradient).
     """
     Gu = np.empty(nf)
     Gv = np.empty(nf)
@@ -64,13 +91,15 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
         xa, ya, ua, va, rho_a = x[a], y[a], u[a], v[a], rho[a]
         su = sv = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        for n in range(start[a], start[a + 1]):
+        n0, n1, e = start[a], start[a + 1], rows[numba.get_thread_id()]
+        row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e)
+        for n in range(n0, n1):
             b = index[n]
             x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
-            if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
+            if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
                 continue
-            w, f = kernel_wf(k, r2)
+            w, f = kernel_wf_at(k, r2, e[n - n0])
             if eps is not None:
                 du, dv = xsph_term(m[a], rho_a, rho[b], ua, va, u[b], v[b], w)   # Eq. (52)
                 su += du
@@ -97,12 +126,12 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, eps, n_src):
 
 
 @njit(cache=True, parallel=True)
-def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, bx, by,
+def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, rows, bx, by,
                viscous, diffusion, shifting, gradient=None):
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
-    corrected velocities of eq. (50).  The optional terms are passed as ``None`` when off: numba
+    corrected velocities of eq. (50); ``rows`` one scratch row per thread (:func:`scratch_rows`).  The optional terms are passed as ``None`` when off: numba
     then compiles the pass without them (a test ``term is None`` on an argument is resolved when
     the pass is compiled, so an absent term costs nothing at the pairs, not even a branch):
 
@@ -136,21 +165,23 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
         sm = fx = fy = sd = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
         c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
-        for n in range(start[a], start[a + 1]):
+        n0, n1, e = start[a], start[a + 1], rows[numba.get_thread_id()]
+        row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e)
+        for n in range(n0, n1):
             b = index[n]
             x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
-            if r2 > k.support2:      # in the list's skin, beyond the support: every term is 0
+            if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
                 continue
-            w, f = kernel_wf(k, r2)
-            wx, wy = f * x_ab, f * y_ab                                 # grad_a W_ab, eq. (23)
-            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)        # Eq. (50)
+            w, f = kernel_wf_at(k, r2, e[n - n0])
+            wx, wy = f * x_ab, f * y_ab                             # grad_a W_ab, eq. (23)
+            sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)    # Eq. (50)
             if gradient is None:
-                px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)       # Eq. (51)
+                px, py = pressure_term(m[b], p_rho2[a], p_rho2[b], wx, wy)   # Eq. (51)
             else:
                 px = py = 0.0       # summed apart, corrected after the loop (sphref.momentum)
-                l11, l12, l21, l22, qx, qy = renormalisation_terms(V[b], p[b] - p[a], x_ab, y_ab,
-                                                                   wx, wy)
+                l11, l12, l21, l22, qx, qy = renormalisation_terms(
+                    V[b], p[b] - p[a], x_ab, y_ab, wx, wy)
                 L11 += l11
                 L12 += l12
                 L21 += l21
@@ -159,8 +190,8 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                 sy += qy
             if viscous is not None:
                 tx, ty = viscous_term(form, m[b], rho_a, rho[b], mu, x_ab, y_ab,
-                                      u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy, r2,
-                                      k.h, c0, alpha, beta)
+                                      u_visc[a] - u_visc[b], v_visc[a] - v_visc[b], wx, wy,
+                                      r2, k.h, c0, alpha, beta)
                 fx += px + tx
                 fy += py + ty
             else:
@@ -172,7 +203,8 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                                          gx_a + gx[b], gy_a + gy[b], wx, wy)
             if shifting is not None:
                 if shifting[a]:
-                    t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va, rho[b] - rho_a)
+                    t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va,
+                                       rho[b] - rho_a)
                     c += t[0]
                     cx += t[1]
                     cy += t[2]
@@ -236,9 +268,10 @@ class Stage:
         renormalise = diff is not None and diff.renormalised
         V = m / rho
         box = self.box.for_pairs()
+        rows = scratch_rows(nb.start)
         if sch.xsph is not None or renormalise:
             Gu, Gv, gx, gy = velocity_pass(nf, hood.x, hood.y, m, rho, V, u, v, nb.start,
-                                           nb.index, self.k, box, sch.xsph,
+                                           nb.index, self.k, box, rows, sch.xsph,
                                            ns if renormalise else None)
         if sch.xsph is not None:
             Gu_all, Gv_all = self.sources.with_ghosts(g, Gu, Gv)
@@ -260,8 +293,8 @@ class Stage:
         gradient = None if sch.pressure_gradient == "eq51" else \
             (sch.pressure_gradient == "corrected", p)
         M, Fx, Fy, grads = rates_pass(nf, hood.x, hood.y, m, rho, V, p / (rho * rho), Gu_all,
-                                      Gv_all, u, v, nb.start, nb.index, self.k, box, bx, by,
-                                      viscous, diffusion, mask, gradient)
+                                      Gv_all, u, v, nb.start, nb.index, self.k, box, rows,
+                                      bx, by, viscous, diffusion, mask, gradient)
         extra = self.boundary.extra_acceleration(hood, nf) if self.cyl is not None else None
         if extra is not None:
             Fx += extra[0]

@@ -11,10 +11,12 @@ them for comparison.  All share one interface:
 * ``kernel_dwdr(k, r)`` the radial derivative dW/dr (for plots and tests),
 * ``k.support`` the support radius delta = R h (eq. 11, 13).
 
-The Gaussians' exponential is evaluated exactly (``math.exp``, the default) or, with
-``make_kernel(..., table=True)`` (setting ``kernel_eval = table``), read from a table of
-exp(-q^2) in q^2 with linear interpolation (:func:`gaussian_exp`): a named alternative for
-speed, whose error (relative, at most ``TABLE_ERROR`` = 6.0e-7) is stated and measured, not hidden.
+The Gaussians' exponential is evaluated exactly (:func:`exp_minus`, the default: to within one
+unit in the last place, by arithmetic alone, so that the pair loops' row of exponentials
+vectorises) or, with ``make_kernel(..., table=True)`` (setting ``kernel_eval = table``), read
+from a table of exp(-q^2) in q^2 with linear interpolation (:func:`gaussian_exp`): a named
+alternative for speed, whose error (relative, at most ``TABLE_ERROR`` = 6.0e-7) is stated and
+measured, not hidden.
 
 The gradient with respect to particle a is ``grad_a W_ab = dW/dr (r_ab) * x_ab / r_ab`` with
 ``x_ab = x_a - x_b``; for the Gaussian this is eq. (23), ``(2/h^2) (r_b - r_a) W*_ab``: it
@@ -27,7 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit, types
-from numba.extending import overload
+from llvmlite import ir
+from numba.extending import intrinsic, overload
 
 # Kernel identifiers (an int travels into numba; names stay in Python).
 GAUSSIAN = 0             # eq. (12), truncated at R h, not renormalised
@@ -66,7 +69,7 @@ class Kernel(NamedTuple):
     R : float       dimensionless support radius, delta = R h
     support : float support radius delta [m]
     norm : float    normalising factor (1/(pi h^2) for eq. 12, 1/K2 for eq. 13, sigma otherwise)
-    cut : float     exp(-R^2), the value subtracted in eq. (13)
+    cut : float     the value subtracted from exp(-q^2): exp(-R^2) in eq. (13), 0 in eq. (12)
     inv_h2 : float  1 / h^2 [1/m^2]
     support2 : float delta^2 [m^2]
     """
@@ -132,7 +135,84 @@ def make_kernel(name: str, h: float, R: float | None = None,
         norm = 1.0 / (math.pi * h * h)  # Eq. (12)
     else:
         norm = 1.0 / gaussian_normalisation_2d(h, R)  # Eq. (13)
-    return _resolved(kind, h, R, norm, math.exp(-R * R), table)
+    return _resolved(kind, h, R, norm, math.exp(-R * R) if kind == GAUSSIAN_NORMALISED else 0.0,
+                     table)
+
+
+# exp(-s) for the exact Gaussians (exp_minus): Cody & Waite's reduction s = -(k ln 2 + r),
+# |r| <= ln(2)/2, with ln 2 in two parts (LN2_HI has trailing zero bits, so k LN2_HI is exact),
+# then exp(r) = 1 + r + r^2 (1/2! + r/3! + ... + r^11/13!) by Horner, and 2^k.  Degree 13
+# leaves a truncation error r^14/14! < 5e-18 (degree 12 would leave 1.8e-16, about one ulp).
+LN2_HI = 6.93147180369123816490e-01
+LN2_LO = 1.90821492927058770002e-10
+INV_LN2 = 1.44269504088896338700e+00
+_ROUND = 6755399441055744.0       # 1.5 * 2^52: (x + _ROUND) - _ROUND rounds x to an integer
+EXP_ARG_MAX = 40.0                # exp_minus is valid for 0 <= s <= EXP_ARG_MAX (2^k, k >= -58)
+EXP_ERROR_ULP = 1.0               # its bound in units in the last place (measured: 0.95)
+(_C2, _C3, _C4, _C5, _C6, _C7, _C8, _C9, _C10, _C11, _C12,
+ _C13) = (1.0 / math.factorial(n) for n in range(2, 14))
+_EXP_BIAS = 1023                  # the exponent bias of a float64
+
+
+def float_bits(x):
+    """The 64 bits of the float64 ``x`` as an int64 (compiled: a bit cast, no instruction)."""
+    return int(np.float64(x).view(np.int64))
+
+
+def bits_float(i):
+    """The float64 whose 64 bits are the low 64 bits of the integer ``i`` (compiled: a bit
+    cast of an int64, which wraps as these do)."""
+    return float(np.uint64(int(i) & 0xFFFFFFFFFFFFFFFF).view(np.float64))
+
+
+@intrinsic
+def _bitcast_to_int(typingctx, x):
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _bitcast_to_float(typingctx, i):
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+    return types.float64(types.int64), codegen
+
+
+@overload(float_bits, inline="always")
+def _float_bits_compiled(x):
+    return lambda x: _bitcast_to_int(x)
+
+
+@overload(bits_float, inline="always")
+def _bits_float_compiled(i):
+    return lambda i: _bitcast_to_float(i)
+
+
+@njit(cache=True, inline="always")
+def exp_minus(s):
+    """exp(-s) for 0 <= s <= EXP_ARG_MAX, to within EXP_ERROR_ULP (tests/test_kernels.py).
+
+    The exact Gaussians' exponential.  ``math.exp`` is a call into the C library, which a
+    compiler cannot vectorise; this is the same function in arithmetic alone (the constants
+    above), so that the pair loops' row of exponentials (``sphref.integrator``) runs four at a
+    time.  The two differ by at most one ulp (about 14 % of arguments; ``math.exp`` errs by
+    at most 0.5 ulp, this by at most 0.95).
+
+    References: Cody & Waite (1980), Software Manual for the Elementary Functions, ch. 6;
+    Tang (1989), ACM TOMS 15, 144 (the split constant ln 2).
+    """
+    x = -s
+    t = x * INV_LN2 + _ROUND                      # holds k = round(x / ln 2) in its low bits
+    kf = t - _ROUND                               # k as a float, -58 <= k <= 0
+    r = (x - kf * LN2_HI) - kf * LN2_LO          # x = k ln 2 + r, |r| <= ln(2)/2
+    r2 = r * r                                    # exp(r) = 1 + r + r^2 P(r), P by Estrin
+    r4 = r2 * r2
+    p = ((_C2 + _C3 * r) + r2 * (_C4 + _C5 * r)) + r4 * (
+        ((_C6 + _C7 * r) + r2 * (_C8 + _C9 * r)) + r4 * ((_C10 + _C11 * r) + r2 * (_C12 + _C13 * r)))
+    p = r2 * p + r                                # exp(r) - 1
+    two = bits_float((float_bits(t) + _EXP_BIAS) << 52)    # 2^k: k + 1023 in the exponent field
+    return two + p * two
 
 
 # The hot loops pass r^2 = |x_ab|^2: the Gaussians need no square root at all.
@@ -140,12 +220,17 @@ def make_kernel(name: str, h: float, R: float | None = None,
 # grad_a W_ab = F_ab x_ab with x_ab = x_a - x_b.
 
 def gaussian_exp(k, r2):
-    """exp(-q^2) at q^2 = r2 / h^2 <= R^2: exactly for a :class:`Kernel`, by linear
+    """exp(-q^2) at q^2 = r2 / h^2 <= R^2 (:func:`exp_of_q2`)."""
+    return exp_of_q2(k, r2 * k.inv_h2)
+
+
+def exp_of_q2(k, s):
+    """exp(-s) at s = q^2 <= R^2: exactly (:func:`exp_minus`) for a :class:`Kernel`, by linear
     interpolation in the table (relative error at most TABLE_ERROR) for a
     :class:`TabulatedKernel`.  Compiled code chooses by the kernel's type (below)."""
     if isinstance(k, TabulatedKernel):
-        return _exp_table(r2 * k.inv_h2)
-    return math.exp(-r2 * k.inv_h2)
+        return _exp_table(s)
+    return exp_minus(s)
 
 
 @njit(cache=True, inline="always")
@@ -155,11 +240,16 @@ def _exp_table(s):
     return _TABLE[i] + (t - i) * (_TABLE[i + 1] - _TABLE[i])
 
 
+@overload(exp_of_q2, inline="always")
+def _exp_of_q2_compiled(k, s):
+    if isinstance(k, types.BaseNamedTuple) and k.instance_class is TabulatedKernel:
+        return lambda k, s: _exp_table(s)
+    return lambda k, s: exp_minus(s)
+
+
 @overload(gaussian_exp, inline="always")
 def _gaussian_exp_compiled(k, r2):
-    if isinstance(k, types.BaseNamedTuple) and k.instance_class is TabulatedKernel:
-        return lambda k, r2: _exp_table(r2 * k.inv_h2)
-    return lambda k, r2: math.exp(-r2 * k.inv_h2)
+    return lambda k, r2: exp_of_q2(k, r2 * k.inv_h2)
 
 
 @njit(cache=True)
@@ -273,10 +363,23 @@ def kernel_wf(k, r2):
     """W and F of the kernel ``k`` at r2 <= k.support2 together (the pair loops test the
     support first): one exponential for the Gaussians (the same bits as ``kernel_w`` and
     ``kernel_f`` called apart)."""
-    if k.kind == GAUSSIAN or k.kind == GAUSSIAN_NORMALISED:
-        e = gaussian_exp(k, r2)
-        w = k.norm * e if k.kind == GAUSSIAN else k.norm * (e - k.cut)   # Eq. (12) or (13)
-        return w, -2.0 * k.inv_h2 * k.norm * e                           # Eq. (23)
+    e = gaussian_exp(k, r2) if is_gaussian(k) else 0.0
+    return kernel_wf_at(k, r2, e)
+
+
+@njit(cache=True, inline="always")
+def is_gaussian(k):
+    """Whether ``k`` is one of the paper's Gaussians (eqs. 12, 13): W and F from one exponential."""
+    return k.kind == GAUSSIAN or k.kind == GAUSSIAN_NORMALISED
+
+
+@njit(cache=True, inline="always")
+def kernel_wf_at(k, r2, e):
+    """W and F of the kernel ``k`` at r2 <= k.support2, given e = exp(-r2 / h^2) for the
+    Gaussians (a row of them computed at once, ``sphref.integrator.row_exponentials``; the same
+    bits as :func:`kernel_wf`); the other kernels ignore ``e``."""
+    if is_gaussian(k):     # one formula for both (cut = 0 for eq. 12): no test at each pair
+        return k.norm * (e - k.cut), -2.0 * k.inv_h2 * k.norm * e        # Eqs. (12)/(13), (23)
     return kernel_w(k, r2), kernel_f(k, r2)
 
 

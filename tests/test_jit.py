@@ -26,14 +26,14 @@ out = dict(index=nb.index.tolist(), start=nb.start.tolist(),
            rho=op.summation_density(nb, x, y, m, k, box).tolist(),
            grad=op.gradient_corrected(nb, x, y, m, rho, f, k, box).tolist(),
            div=op.divergence(nb, x, y, m, rho, f, x, k, box, form=21).tolist())
-from sphref.integrator import rates_pass, velocity_pass
+from sphref.integrator import rates_pass, scratch_rows, velocity_pass
 from sphref.viscosity import FORMS
 u, v = np.cos(2 * y), 0.3 * x
 V = m / rho
-Gu, Gv, gx, gy = velocity_pass(x.size, x, y, m, rho, V, u, v, nb.start, nb.index, k, box, 0.5,
-                               x.size)
+Gu, Gv, gx, gy = velocity_pass(x.size, x, y, m, rho, V, u, v, nb.start, nb.index, k, box,
+                               scratch_rows(nb.start), 0.5, x.size)
 M, Fx, Fy, grads = rates_pass(x.size, x, y, m, rho, V, 1e-3 * rho, Gu, Gv, u, v, nb.start,
-                              nb.index, k, box, 0.0, -9.81, (FORMS["morris1997"], 1e-3, 10.0,
+                              nb.index, k, box, scratch_rows(nb.start), 0.0, -9.81, (FORMS["morris1997"], 1e-3, 10.0,
                               0.0, 0.0, u, v), (0.1, x.size, gx, gy),
                               np.ones(x.size, dtype=np.bool_))
 out.update(G=np.concatenate([Gu, Gv, gx, gy]).tolist(),

@@ -5,7 +5,7 @@ is not."""
 import numpy as np
 from oracle import gaussian_normalised_grad, pair_separations
 
-from sphref.integrator import rates_pass
+from sphref.integrator import rates_pass, scratch_rows
 from sphref.kernels import make_kernel
 from sphref.lattice import square_lattice
 from sphref.neighbours import OPEN, find_neighbours
@@ -31,7 +31,8 @@ def acceleration(x, y, m, rho, p, k, nb, gradient):
     n = x.size
     z = np.zeros(n)
     _, Fx, Fy, _ = rates_pass(n, x, y, m, rho, m / rho, p / (rho * rho), z, z, z, z, nb.start,
-                              nb.index, k, OPEN, 0.0, 0.0, None, None, None, gradient)
+                              nb.index, k, OPEN, scratch_rows(nb.start), 0.0, 0.0, None, None, None,
+                              gradient)
     return Fx, Fy
 
 

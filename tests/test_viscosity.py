@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from oracle import gaussian_normalised_grad, pair_separations
 
-from sphref.integrator import rates_pass
+from sphref.integrator import rates_pass, scratch_rows
 from sphref.kernels import make_kernel
 from sphref.lattice import square_lattice
 from sphref.neighbours import find_neighbours, periodic_box
@@ -17,7 +17,7 @@ def accel(form, x, y, m, rho, u, v, k, box, c0=1.0, alpha=0.0, beta=0.0):
     n = x.size
     z = np.zeros(n)
     _, fx, fy, _ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, nb.start, nb.index,
-                              k, box, 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta, u, v), None,
+                              k, box, scratch_rows(nb.start), 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta, u, v), None,
                               None)
     return fx, fy
 
@@ -105,7 +105,7 @@ def test_a_viscous_term_of_zero_viscosity_gives_the_inviscid_bits(cloud, rng):
     u, v = rng.normal(size=n), rng.normal(size=n)
     p_rho2 = rng.uniform(1e-3, 2e-3, size=n)
     args = (n, x, y, m, rho, m / rho, p_rho2, u, v, u, v, nb.start, nb.index, k, box,
-            0.0, -9.81)
+            scratch_rows(nb.start), 0.0, -9.81)
     off = rates_pass(*args, None, None, None)
     for form in ("morris1997", "monaghan1992"):   # (szmidt2014's mu_a mu_b / (mu_a + mu_b) is 0/0)
         on = rates_pass(*args, (FORMS[form], 0.0, 3.0, 0.0, 0.0, u, v), None, None)
