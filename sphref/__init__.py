@@ -1,2 +1,28 @@
 """sphref: a readable, fast 2D SPH reference solver after Szmidt & Hedzielski (2014)."""
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
 __version__ = "0.1.0"
+
+
+def compiled_cache_dir(here: Path = Path(__file__).parent) -> str:
+    """Where numba keeps the compiled kernels: a folder named by the content of the package.
+
+    numba checks a cached function against its own file only, so a kernel inlined from another
+    module (``kernels.exp_minus`` in the pair passes of ``integrator``) would keep its old
+    machine code after that module changed.  Keyed on every source file of the package, any
+    edit recompiles; a checkout that changes nothing reuses its cache.  Under NUMBA_CACHE_DIR
+    when that is set, else under the package's ``__pycache__``.
+    """
+    digest = hashlib.sha1()
+    for f in sorted(here.rglob("*.py")):
+        digest.update(f.relative_to(here).as_posix().encode())
+        digest.update(f.read_bytes())
+    root = os.environ.get("NUMBA_CACHE_DIR") or str(here / "__pycache__")
+    return os.path.join(root, "numba-" + digest.hexdigest()[:16])
+
+
+numba.config.CACHE_DIR = compiled_cache_dir()

@@ -120,8 +120,9 @@ SOLVER_PARAMS = (
     Param("R", 3.0, "-", "kernel support over h (Gaussians; eq. 13)", 1.5, 5.0),
     Param("kernel", "gaussian_normalised", "-", "smoothing kernel", choices=tuple(KERNEL_IDS)),
     Param("kernel_eval", "exact", "-",
-          "the Gaussians' exponential: exact (math.exp) or table (linear interpolation in q^2 "
-          "at steps of 9/4096, relative error at most 6.0e-7 at any R; sphref.kernels)",
+          "the Gaussians' exponential: exact (within 1 ulp, kernels.exp_minus) or table (linear "
+          "interpolation in q^2 at steps of 9/4096, relative error at most 6.0e-7 at any R; "
+          "sphref.kernels)",
           choices=KERNEL_EVALS),
     Param("rho0", 1000.0, "kg/m^3", "reference density", 1.0, 1e5),
     Param("gamma", 7.0, "-", "Tait exponent of eq. (6)", 1.0, 10.0),

@@ -127,3 +127,47 @@ def test_tabulated_kernel_unity_by_quadrature():
 def test_table_refused_for_a_polynomial_kernel():
     with pytest.raises(ValueError, match="kernel_eval"):
         make_kernel("wendland_c2", H, table=True)
+
+
+# -- the exact Gaussians' exponential (kernels.exp_minus) -------------------------------------
+
+def test_exp_minus_within_one_ulp_of_the_exponential():
+    """exp_minus against exp in extended precision (np.longdouble, 64-bit mantissa on x86) at
+    200 000 random points of its whole range and at its ends: within EXP_ERROR_ULP units in the
+    last place; math.exp, for scale, within 0.5 ulp."""
+    from sphref.kernels import EXP_ARG_MAX, EXP_ERROR_ULP, exp_minus
+    if np.finfo(np.longdouble).nmant < 60:
+        pytest.skip("no extended precision on this platform to check one ulp against")
+    s = np.concatenate([[0.0, 1e-300, 0.5 * math.log(2.0), 9.0, EXP_ARG_MAX],
+                        np.random.default_rng(7).uniform(0.0, EXP_ARG_MAX, 200_000)])
+    exact = np.exp(-s.astype(np.longdouble))
+    ulp = np.spacing(exact.astype(np.float64)).astype(np.longdouble)
+    ours = np.array([exp_minus(v) for v in s])
+    err = np.abs(ours - exact) / ulp
+    assert float(err.max()) <= EXP_ERROR_ULP
+    assert float(err.max()) > 0.5       # not the correctly rounded exp: the bound is what it is
+    libm = np.abs(np.array([math.exp(-v) for v in s]) - exact) / ulp
+    assert float(libm.max()) <= 0.51
+    assert exp_minus(0.0) == 1.0
+
+
+def test_exp_minus_compiled_and_plain_python_agree_bit_for_bit():
+    """The compiled bit casts and their plain-Python twins (what NUMBA_DISABLE_JIT runs) give
+    the same exponential to the last bit."""
+    from sphref.kernels import EXP_ARG_MAX, exp_minus
+    for v in np.random.default_rng(8).uniform(0.0, EXP_ARG_MAX, 2_000):
+        assert exp_minus(v) == exp_minus.py_func(v)
+
+
+@pytest.mark.parametrize("name,R", GAUSSIANS + COMPACT + [("gaussian_normalised", 5.0)])
+def test_kernel_from_a_row_exponential_is_the_kernel(name, R):
+    """kernel_wf_at (W, F from an exponential computed beforehand, as the pair passes do) gives
+    the bits of kernel_w and kernel_f, for every kernel and a tabulated Gaussian."""
+    from sphref.kernels import gaussian_exp, is_gaussian, kernel_f, kernel_wf, kernel_wf_at
+    kernels = [make_kernel(name, H, R)]
+    if name.startswith("gaussian"):
+        kernels.append(make_kernel(name, H, R, table=True))
+    for k in kernels:
+        for r2 in np.linspace(0.0, k.support2, 301):
+            e = gaussian_exp(k, r2) if is_gaussian(k) else 0.0
+            assert kernel_wf_at(k, r2, e) == kernel_wf(k, r2) == (kernel_w(k, r2), kernel_f(k, r2))
