@@ -4,6 +4,7 @@ against the fluid's step, the flume's particle-steps per second, and the share o
 ``extra_info['share_*']`` are fractions of the wall time of a short run spent in each phase,
 measured by wrapping the phase's functions with a clock (the run itself is what is timed).
 """
+import inspect
 import time
 
 import pytest
@@ -11,8 +12,10 @@ import pytest
 import sphref.integrator as integ
 from sphref.boundaries import BOUNDARIES
 from sphref.integrator import Solver
+from sphref.record import RunRecord
 from sphref.run import Runner
 from sphref.scenes import build_scene
+from sphref.sources import Sources
 
 
 @pytest.mark.parametrize("method", sorted(BOUNDARIES))
@@ -46,9 +49,9 @@ PHASES = {
     "neighbours": [(Solver, "neighbourhood"), (Solver, "refresh")],
     "velocity_pass": [(integ, "velocity_pass")],
     "rates_pass": [(integ, "rates_pass")],
-    "walls": [(Solver, "sources"), (Solver, "with_ghosts")],
+    "walls": [(Sources, "all"), (Sources, "with_ghosts")],
     "cylinder": [(cls, "state") for cls in BOUNDARIES.values()],
-    "output": [(Runner, "series_row")],
+    "output": [(RunRecord, "row"), (RunRecord, "output")],
 }
 
 
@@ -58,7 +61,8 @@ def phase_shares(scene, t_end):
     for phase, targets in PHASES.items():
         for owner, name in targets:
             fn = getattr(owner, name)
-            originals.append((owner, name, fn))
+            static = isinstance(inspect.getattr_static(owner, name), staticmethod)
+            originals.append((owner, name, staticmethod(fn) if static else fn))
 
             def wrapped(*a, _fn=fn, _phase=phase, **kw):
                 t0 = time.perf_counter()
@@ -66,7 +70,7 @@ def phase_shares(scene, t_end):
                     return _fn(*a, **kw)
                 finally:
                     spent[_phase] += time.perf_counter() - t0
-            setattr(owner, name, wrapped)
+            setattr(owner, name, staticmethod(wrapped) if static else wrapped)
     try:
         t0 = time.perf_counter()
         res = Runner(scene).run(t_end, progress=False)
