@@ -86,7 +86,7 @@ def main(argv=None) -> int:
              f"- command: `python -m benchmarks.profile --scene {args.scene} {settings} "
              f"--steps {args.steps} --threads {args.threads}`", "",
              "Functions by their own time (cProfile; a numba kernel is one entry):", "",
-             "```", buf.getvalue().strip(), "```", ""]
+             "```", buf.getvalue().strip().replace(f"{ROOT}/", ""), "```", ""]
     out = Path(args.out) if args.out else OUT / f"profile-{args.scene}.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines))
