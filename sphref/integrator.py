@@ -199,7 +199,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                 fy += py
             if diffusion is not None:
                 if b < n_src and b != a and r2 != 0.0:
-                    sd += diffusion_term(m[b], rho[b], rho[b] - rho_a, x_ab, y_ab, r2,
+                    sd += diffusion_term(V[b], rho[b] - rho_a, x_ab, y_ab, r2,
                                          gx_a + gx[b], gy_a + gy[b], wx, wy)
             if shifting is not None:
                 if shifting[a]:
