@@ -196,8 +196,8 @@ def exp_minus(s):
     The exact Gaussians' exponential.  ``math.exp`` is a call into the C library, which a
     compiler cannot vectorise; this is the same function in arithmetic alone (the constants
     above), so that the pair loops' row of exponentials (``sphref.integrator``) runs four at a
-    time.  The two differ by at most one ulp (about 14 % of arguments; ``math.exp`` errs by
-    at most 0.5 ulp, this by at most 0.95).
+    time.  The two differ by one ulp at about 10 % of arguments in [0, 25] (``math.exp`` errs by
+    at most 0.5 ulp against the exact value, this by at most 0.95).
 
     References: Cody & Waite (1980), Software Manual for the Elementary Functions, ch. 6;
     Tang (1989), ACM TOMS 15, 144 (the split constant ln 2).
