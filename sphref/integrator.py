@@ -131,9 +131,10 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
-    corrected velocities of eq. (50); ``rows`` one scratch row per thread (:func:`scratch_rows`).  The optional terms are passed as ``None`` when off: numba
-    then compiles the pass without them (a test ``term is None`` on an argument is resolved when
-    the pass is compiled, so an absent term costs nothing at the pairs, not even a branch):
+    corrected velocities of eq. (50); ``rows`` one scratch row per thread (:func:`scratch_rows`).
+    The optional terms are passed as ``None`` when off: numba then compiles the pass without
+    them (a test ``term is None`` on an argument is resolved when the pass is compiled, so an
+    absent term costs nothing at the pairs, not even a branch):
 
     * ``viscous = (form, mu, c0, alpha, beta, u_visc, v_visc)``: the viscous term of eq. (46) or
       an alternative (``form`` of :data:`sphref.viscosity.FORMS`), acting on the velocities

@@ -141,8 +141,9 @@ def make_kernel(name: str, h: float, R: float | None = None,
 
 # exp(-s) for the exact Gaussians (exp_minus): Cody & Waite's reduction s = -(k ln 2 + r),
 # |r| <= ln(2)/2, with ln 2 in two parts (LN2_HI has trailing zero bits, so k LN2_HI is exact),
-# then exp(r) = 1 + r + r^2 (1/2! + r/3! + ... + r^11/13!) by Horner, and 2^k.  Degree 13
-# leaves a truncation error r^14/14! < 5e-18 (degree 12 would leave 1.8e-16, about one ulp).
+# then exp(r) = 1 + r + r^2 (1/2! + r/3! + ... + r^11/13!), the bracket by Estrin's scheme
+# (shorter chains of dependent operations than Horner's, which the vectorised loop needs), and
+# 2^k.  Degree 13 leaves a truncation error r^14/14! < 5e-18 (degree 12: 1.8e-16, one ulp).
 LN2_HI = 6.93147180369123816490e-01
 LN2_LO = 1.90821492927058770002e-10
 INV_LN2 = 1.44269504088896338700e+00
@@ -209,7 +210,8 @@ def exp_minus(s):
     r2 = r * r                                    # exp(r) = 1 + r + r^2 P(r), P by Estrin
     r4 = r2 * r2
     p = ((_C2 + _C3 * r) + r2 * (_C4 + _C5 * r)) + r4 * (
-        ((_C6 + _C7 * r) + r2 * (_C8 + _C9 * r)) + r4 * ((_C10 + _C11 * r) + r2 * (_C12 + _C13 * r)))
+        ((_C6 + _C7 * r) + r2 * (_C8 + _C9 * r))
+        + r4 * ((_C10 + _C11 * r) + r2 * (_C12 + _C13 * r)))
     p = r2 * p + r                                # exp(r) - 1
     two = bits_float((float_bits(t) + _EXP_BIAS) << 52)    # 2^k: k + 1023 in the exponent field
     return two + p * two

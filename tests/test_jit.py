@@ -33,9 +33,9 @@ V = m / rho
 Gu, Gv, gx, gy = velocity_pass(x.size, x, y, m, rho, V, u, v, nb.start, nb.index, k, box,
                                scratch_rows(nb.start), 0.5, x.size)
 M, Fx, Fy, grads = rates_pass(x.size, x, y, m, rho, V, 1e-3 * rho, Gu, Gv, u, v, nb.start,
-                              nb.index, k, box, scratch_rows(nb.start), 0.0, -9.81, (FORMS["morris1997"], 1e-3, 10.0,
-                              0.0, 0.0, u, v), (0.1, x.size, gx, gy),
-                              np.ones(x.size, dtype=np.bool_))
+                              nb.index, k, box, scratch_rows(nb.start), 0.0, -9.81,
+                              (FORMS["morris1997"], 1e-3, 10.0, 0.0, 0.0, u, v),
+                              (0.1, x.size, gx, gy), np.ones(x.size, dtype=np.bool_))
 out.update(G=np.concatenate([Gu, Gv, gx, gy]).tolist(),
            rates=np.concatenate([M, Fx, Fy, grads.ravel()]).tolist())
 json.dump(out, sys.stdout)

@@ -17,8 +17,8 @@ def accel(form, x, y, m, rho, u, v, k, box, c0=1.0, alpha=0.0, beta=0.0):
     n = x.size
     z = np.zeros(n)
     _, fx, fy, _ = rates_pass(n, x, y, m, rho, m / rho, z, z, z, u, v, nb.start, nb.index,
-                              k, box, scratch_rows(nb.start), 0.0, 0.0, (FORMS[form], MU, c0, alpha, beta, u, v), None,
-                              None)
+                              k, box, scratch_rows(nb.start), 0.0, 0.0,
+                              (FORMS[form], MU, c0, alpha, beta, u, v), None, None)
     return fx, fy
 
 
