@@ -19,10 +19,16 @@ def machine_state(mach: dict) -> str:
         return "Machine state: not recorded."
     verdict = "valid: the machine was quiet" if mach["quiet"] else \
         "NOT VALID: the machine was not quiet when the benchmarks started"
-    cpu = mach.get("cpu_over_wall")
-    return (f"Machine state: {verdict} (load average {mach['load_average_start']:.2f} at the "
-            f"start, {mach['load_average_end']:.2f} at the end; CPU time over wall time of the "
-            f"session {cpu:.2f})." if cpu is not None else f"Machine state: {verdict}.")
+    if mach["quiet"] and not mach.get("steady", True):
+        verdict = "NOT VALID: the machine's speed changed during the session"
+    parts = [f"load average {mach['load_average_start']:.2f} at the start, "
+             f"{mach['load_average_end']:.2f} at the end"]
+    if mach.get("cpu_over_wall") is not None:
+        parts.append(f"CPU time over wall time of the session {mach['cpu_over_wall']:.2f}")
+    if "calibration_ms_start" in mach:
+        parts.append(f"a fixed one-core loop {mach['calibration_ms_start']:.1f} ms at the start, "
+                     f"{mach['calibration_ms_end']:.1f} ms at the end")
+    return f"Machine state: {verdict} ({'; '.join(parts)})."
 
 
 def summarise(data: dict) -> str:
