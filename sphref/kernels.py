@@ -362,9 +362,9 @@ def kernel_f(k, r2):
 
 @njit(cache=True)
 def kernel_wf(k, r2):
-    """W and F of the kernel ``k`` at r2 <= k.support2 together (the pair loops test the
-    support first): one exponential for the Gaussians (the same bits as ``kernel_w`` and
-    ``kernel_f`` called apart)."""
+    """W and F of the kernel ``k`` at r2 <= k.support2 together, for one pair: one exponential
+    for the Gaussians (the same bits as ``kernel_w`` and ``kernel_f`` called apart).  The pair
+    passes use :func:`kernel_wf_at` with a row of exponentials computed beforehand."""
     e = gaussian_exp(k, r2) if is_gaussian(k) else 0.0
     return kernel_wf_at(k, r2, e)
 
