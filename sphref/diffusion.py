@@ -48,13 +48,14 @@ def renormalised_gradient(L11, L12, L21, L22, sx, sy):
 
 
 @njit(cache=True, inline="always")
-def diffusion_term(V_b, drho, x_ab, y_ab, r2, gx_ab, gy_ab, wx, wy):
+def diffusion_term(V_b, drho, f, gx_ab, gy_ab, wx, wy):
     """Summand psi_ab . grad_a W_ab V_b of D_a / (delta h c0) (Molteni & Colagrossi 2009, eq. 7),
     psi_ab = 2 (rho_b - rho_a) x_ba / r^2 - (g_a + g_b); g = 0 gives their form, g = <grad
     rho>^L the form of Antuono et al. (2010), eq. (10).  ``V_b`` = m_b / rho_b, ``drho`` =
-    rho_b - rho_a, ``gx_ab, gy_ab`` = g_a + g_b.  One division per pair (the 2 drho / r^2 of
-    both components)."""
-    c = -2.0 * drho / r2                      # x_ba = -x_ab
-    psi_x = c * x_ab - gx_ab
-    psi_y = c * y_ab - gy_ab
-    return (psi_x * wx + psi_y * wy) * V_b
+    rho_b - rho_a, ``f`` the kernel's gradient factor (grad_a W_ab = f x_ab, eq. 23, so
+    ``wx, wy`` = f x_ab, f y_ab), ``gx_ab, gy_ab`` = g_a + g_b.
+
+    For a radial kernel the first part needs no division: x_ba . grad_a W_ab / r^2 = -f
+    (x_ab . x_ab / r^2), so 2 drho x_ba / r^2 . grad_a W_ab = -2 drho f, exactly in
+    arithmetic (the pair passes skip r = 0, where the quotient is undefined)."""
+    return (-2.0 * drho * f - gx_ab * wx - gy_ab * wy) * V_b

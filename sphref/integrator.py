@@ -76,7 +76,7 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
     renormalised density gradient <grad rho>^L_a that the delta-SPH form of Antuono et al.
     (2010) needs in the second pass (sphref.diffusion).
 
-    Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``), b != a.
+    Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``).
     ``V`` = m / rho of every source.  A term that is off is passed as ``None`` (see
     :func:`rates_pass`): ``eps = None`` leaves G = v (no XSPH sum), ``n_src = None`` computes no
     gradient.  ``rows``: one scratch row per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
@@ -105,7 +105,7 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
                 su += du
                 sv += dv
             if n_src is not None:
-                if b < n_src and b != a:
+                if b < n_src:          # b = a adds exact zeros (x_ab = 0): no test for it
                     t11, t12, t21, t22, tx, ty = renormalisation_terms(
                         V[b], rho[b] - rho_a, x_ab, y_ab, f * x_ab, f * y_ab)
                     L11 += t11
@@ -165,7 +165,6 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
         n0, n1, e = start[a], start[a + 1], rows[numba.get_thread_id()]
         row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e)
         for n in range(n0, n1):
@@ -199,22 +198,32 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                 fx += px
                 fy += py
             if diffusion is not None:
-                if b < n_src and b != a and r2 != 0.0:
-                    sd += diffusion_term(V[b], rho[b] - rho_a, x_ab, y_ab, r2,
-                                         gx_a + gx[b], gy_a + gy[b], wx, wy)
-            if shifting is not None:
-                if shifting[a]:
-                    t = shifting_terms(V[b], w, wx, wy, u[b] - ua, v[b] - va,
-                                       rho[b] - rho_a)
-                    c += t[0]
-                    cx += t[1]
-                    cy += t[2]
-                    ux += t[3]
-                    uy += t[4]
-                    vx += t[5]
-                    vy += t[6]
-                    rx += t[7]
-                    ry += t[8]
+                if b < n_src and r2 != 0.0:     # r = 0: b = a (or a coincident pair)
+                    sd += diffusion_term(V[b], rho[b] - rho_a, f, gx_a + gx[b],
+                                         gy_a + gy[b], wx, wy)
+        if shifting is not None and shifting[a]:   # a row of its own: few particles shift
+            c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
+            for n in range(n0, n1):
+                b = index[n]
+                x_ab, y_ab = separation(xa, ya, x[b], y[b], box)
+                r2 = x_ab * x_ab + y_ab * y_ab
+                if r2 > k.support2:
+                    continue
+                w, f = kernel_wf_at(k, r2, e[n - n0])
+                t = shifting_terms(V[b], w, f * x_ab, f * y_ab, u[b] - ua, v[b] - va,
+                                   rho[b] - rho_a)
+                c += t[0]
+                cx += t[1]
+                cy += t[2]
+                ux += t[3]
+                uy += t[4]
+                vx += t[5]
+                vy += t[6]
+                rx += t[7]
+                ry += t[8]
+            grads[0, a], grads[1, a], grads[2, a] = c, cx, cy
+            grads[3, a], grads[4, a], grads[5, a], grads[6, a] = ux, uy, vx, vy
+            grads[7, a], grads[8, a] = rx, ry
         if diffusion is not None:
             M[a] = sm + coef * sd
         else:
@@ -225,10 +234,6 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             fy -= gpy / rho_a
         Fx[a] = fx + bx
         Fy[a] = fy + by
-        if shifting is not None:
-            grads[0, a], grads[1, a], grads[2, a] = c, cx, cy
-            grads[3, a], grads[4, a], grads[5, a], grads[6, a] = ux, uy, vx, vy
-            grads[7, a], grads[8, a] = rx, ry
     return M, Fx, Fy, grads
 
 
