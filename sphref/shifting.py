@@ -41,22 +41,27 @@ def shifting_terms(V_b, w, wx, wy, du, dv, drho):
 
 def shift(fluid, grads, coefficient: float, h: float, dt: float, mask=None) -> float:
     """Lind et al. (2012), eqs. (9)-(11): move ``fluid`` in place by dr = -D grad C and correct
-    u, v, rho to the new positions; returns the largest shift [m]."""
+    u, v, rho to the new positions; returns the largest shift [m].  Only the particles of
+    ``mask`` (every one by default) away from the free surface are touched."""
     if fluid.n == 0:
         return 0.0
     speed = float(np.sqrt(np.max(fluid.u ** 2 + fluid.v ** 2)))
     D = coefficient * h * speed * dt
-    sx, sy = -D * grads[1], -D * grads[2]
-    size = np.hypot(sx, sy)
-    cap = MAX_SHIFT * h
-    scale = np.where(size > cap, cap / np.maximum(size, 1e-300), 1.0)
     keep = grads[0] >= SURFACE_C
     if mask is not None:
         keep &= mask
-    sx, sy = np.where(keep, sx * scale, 0.0), np.where(keep, sy * scale, 0.0)
-    fluid.x = fluid.x + sx
-    fluid.y = fluid.y + sy
-    fluid.u = fluid.u + sx * grads[3] + sy * grads[4]
-    fluid.v = fluid.v + sx * grads[5] + sy * grads[6]
-    fluid.rho = fluid.rho + sx * grads[7] + sy * grads[8]
+    i = np.nonzero(keep)[0]
+    if i.size == 0:
+        return 0.0
+    g = grads[:, i]
+    sx, sy = -D * g[1], -D * g[2]
+    size = np.hypot(sx, sy)
+    cap = MAX_SHIFT * h
+    scale = np.where(size > cap, cap / np.maximum(size, 1e-300), 1.0)
+    sx, sy = sx * scale, sy * scale
+    fluid.x[i] = fluid.x[i] + sx
+    fluid.y[i] = fluid.y[i] + sy
+    fluid.u[i] = fluid.u[i] + sx * g[3] + sy * g[4]
+    fluid.v[i] = fluid.v[i] + sx * g[5] + sy * g[6]
+    fluid.rho[i] = fluid.rho[i] + sx * g[7] + sy * g[8]
     return float(np.hypot(sx, sy).max())
