@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from numba import njit
+from numba import njit, prange
 
 from .kernels import grad_w, kernel_w
 from .neighbours import separation
@@ -255,20 +255,20 @@ def fluid_normal_sums(xs, ys, nx, ny, x, y, V, u, v, start, index, n_src, k, box
     return sn, st
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _fit(xq, yq, x, y, V, F, start, index, n_src, k, box, mls, empty):
     """MLS linear fit (``mls``) or Shepard, eq. (17), of each row of F (fields, sources) at the
     query points; ``empty`` where a point has no source in reach.
 
     MLS: minimise sum_b V_b W_qb [f_b - (c0 + c1 x_bq + c2 y_bq)]^2, return c0; falls back to
     Shepard where the 3 x 3 moment matrix is singular (fewer than three neighbours in line).
+    The query points are shared among the threads (each is independent: the same bits).
     """
     nq, nfld = xq.size, F.shape[0]
     out = np.full((nfld, nq), empty)
-    r = np.empty((nfld, 3))
-    for q in range(nq):
+    for q in prange(nq):
         m00 = m01 = m02 = m11 = m12 = m22 = 0.0
-        r[:, :] = 0.0
+        r = np.zeros((nfld, 3))
         for n in range(start[q], start[q + 1]):
             b = index[n]
             if b >= n_src:

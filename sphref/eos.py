@@ -4,22 +4,28 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 GAMMA_WATER = 7.0
 
 
 @njit(cache=True)
-
-
 def tait_pressure(rho, rho0, P0, gamma):
     """Eq. (6): Tait equation of state p = P0 [(rho / rho0)^gamma - 1]  [Pa]."""
     return P0 * ((rho / rho0) ** gamma - 1.0)  # Eq. (6)
 
 
+@njit(cache=True, parallel=True)
+def tait_pressures(rho, rho0, P0, gamma):
+    """Eq. (6) at every density of the array ``rho``, the particles shared among the threads
+    (the bits of :func:`tait_pressure`)."""
+    p = np.empty(rho.size)
+    for i in prange(rho.size):
+        p[i] = tait_pressure(rho[i], rho0, P0, gamma)
+    return p
+
+
 @njit(cache=True)
-
-
 def tait_density(p, rho0, P0, gamma):
     """Inverse of eq. (6): rho = rho0 (1 + p / P0)^(1/gamma)  [kg/m^3]."""
     return rho0 * (1.0 + p / P0) ** (1.0 / gamma)

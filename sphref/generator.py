@@ -107,11 +107,19 @@ class Piston:
 
 
 def _scalar(f):
-    return lambda t: float(f(t))
+    """t -> float(f(t)) for a scalar t, remembering the last t and its value: a step asks for
+    the plate at the same instant many times (ghosts, crossings, checks)."""
+    last = [None, 0.0]
+
+    def at(t):
+        if t != last[0]:
+            last[0], last[1] = t, float(f(t))
+        return last[1]
+    return at
 
 
 def piston_wall(piston: Piston, x0: float = 0.0, slip: str = "free"):
     """The generator plate as a moving vertical mirror wall x = x0 + x_g(t) with the fluid on its right."""
     from .walls import Wall
-    return Wall("piston", 0, lambda t: x0 + float(piston.displacement(t)), +1, slip,
+    return Wall("piston", 0, _scalar(lambda t: x0 + float(piston.displacement(t))), +1, slip,
                 velocity=_scalar(piston.velocity))

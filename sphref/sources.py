@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .eos import tait_pressure
+from .eos import tait_pressures
 from .neighbourhood import Neighbourhood
 from .particles import Fluid, Ghosts
 from .walls import ghost_gradient, ghost_state
@@ -20,7 +20,7 @@ class Sources:
 
     def pressures(self, fluid: Fluid, hood: Neighbourhood):
         """Densities and pressures of fluid and ghosts."""
-        p = tait_pressure(fluid.rho, self.rho0, self.P0, self.gamma)
+        p = tait_pressures(fluid.rho, self.rho0, self.P0, self.gamma)
         g = hood.ghosts
         if not g.n:
             return fluid.rho, p
