@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sphref.eos import (local_sound_speed, reference_pressure, sound_speed, tait_density,
-                        tait_pressure)
+                        tait_pressure, tait_pressures)
 
 
 def test_paper_preset_sound_speed():
@@ -18,6 +18,9 @@ def test_round_trip_and_reference_state():
     p = tait_pressure(rho, 1000.0, 2.0e5, 7.0)
     assert np.allclose(tait_density(p, 1000.0, 2.0e5, 7.0), rho, rtol=1e-14)
     assert tait_pressure(1000.0, 1000.0, 2.0e5, 7.0) == 0.0
+    # the parallel form: the same bits, element by element (against the scalar formula)
+    assert np.array_equal(tait_pressures(rho, 1000.0, 2.0e5, 7.0),
+                          np.array([tait_pressure(r, 1000.0, 2.0e5, 7.0) for r in rho]))
 
 
 def test_local_sound_speed_is_dp_drho():
