@@ -47,11 +47,17 @@ from .walls import reflect_crossed
 from .xsph import xsph_term
 
 
+ROW_PAD = 8   # float64s (a 64-byte cache line) between the ends of two threads' scratch rows
+
+
 def scratch_rows(start: np.ndarray) -> np.ndarray:
     """One scratch row per thread (numba's thread ids), as long as the longest row of the
-    neighbour list with row starts ``start``: where the pair passes put a row's exponentials."""
+    neighbour list with row starts ``start``: where the pair passes put a row's exponentials.
+    The rows are padded to whole cache lines and one more, so that no two threads ever write
+    to the same cache line (false sharing)."""
     longest = int(np.max(np.diff(start))) if start.size > 1 else 0
-    return np.empty((numba.config.NUMBA_NUM_THREADS, longest))
+    width = -(-longest // ROW_PAD) * ROW_PAD + ROW_PAD
+    return np.empty((numba.config.NUMBA_NUM_THREADS, width))
 
 
 @njit(cache=True, inline="always")
