@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -191,8 +192,13 @@ def _axis_cells(c, nc, periodic):
 
 
 @njit(cache=True)
-def _scan(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max, out, pos):
-    """Count (out is None-like: pos < 0) or write the neighbours of one query point."""
+def _scan(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max, out):
+    """The sources within reach of one query point, in cell order: their indices written to
+    out[0:n] (``out`` None: only counted); returns n.
+
+    Branch-free over the candidates: each is written at out[n] and n advances only when it is
+    in reach, since which candidates are follows no pattern a branch predictor could learn
+    (so ``out`` must hold every candidate of the nine cells, plus one)."""
     ix, iy = _cell_of(xq, yq, x0, y0, cx, cy, ncx, ncy, box)
     jx0, nx, wrapx = _axis_cells(ix, ncx, box.Lx > 0.0)
     jy0, ny, wrapy = _axis_cells(iy, ncy, box.Ly > 0.0)
@@ -212,26 +218,29 @@ def _scan(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2ma
             c = jy * ncx + jx
             for j in range(cell_start[c], cell_start[c + 1]):
                 x_qj, y_qj = separation(xq, yq, xs[j], ys[j], box)
-                if x_qj * x_qj + y_qj * y_qj <= r2max:
-                    if pos >= 0:
-                        out[pos + n] = order[j]
-                    n += 1
+                if out is not None:
+                    out[n] = order[j]
+                n += x_qj * x_qj + y_qj * y_qj <= r2max
     return n
 
 
 @njit(cache=True, parallel=True)
-def _neighbour_rows(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max):
+def _neighbour_rows(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max,
+                    buffers):
+    """Count each query's neighbours, then write them, each thread through its row of
+    ``buffers`` (nine times the fullest cell, plus one)."""
     nq = xq.shape[0]
     count = np.zeros(nq + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int32)
     for a in prange(nq):
         count[a + 1] = _scan(xq[a], yq[a], xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy,
-                             box, r2max, dummy, -1)
+                             box, r2max, None)
     start = np.cumsum(count)
     index = np.empty(start[-1], dtype=np.int32)
     for a in prange(nq):
-        _scan(xq[a], yq[a], xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max,
-              index, start[a])
+        buf = buffers[numba.get_thread_id()]
+        n = _scan(xq[a], yq[a], xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2max,
+                  buf)
+        index[start[a]:start[a] + n] = buf[:n]
     return start, index
 
 
@@ -251,9 +260,11 @@ def neighbour_list(cells: CellList, xq: np.ndarray | None = None, yq: np.ndarray
         raise ValueError(f"radius {radius:g} exceeds the cell list's support {cells.support:g}")
     xq = np.ascontiguousarray(xq, dtype=np.float64)
     yq = np.ascontiguousarray(yq, dtype=np.float64)
+    fullest = int(np.max(np.diff(cells.cell_start))) if cells.cell_start.size > 1 else 0
+    buffers = np.empty((numba.config.NUMBA_NUM_THREADS, 9 * fullest + 1), dtype=np.int32)
     start, index = _neighbour_rows(xq, yq, cells.xs, cells.ys, cells.order, cells.cell_start,
                                    cells.x0, cells.y0, cells.cx, cells.cy, cells.ncx, cells.ncy,
-                                   cells.box, radius * radius)
+                                   cells.box, radius * radius, buffers)
     return Neighbours(start, index, cells)
 
 
