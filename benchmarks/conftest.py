@@ -2,10 +2,12 @@ import os
 import time
 
 import numba
+import numpy as np
 import pytest
 
 QUIET_LOAD = 0.5   # one-minute load average above which the machine is not quiet
 STEADY = 0.15      # the calibration loop may differ by this fraction between start and end
+TWO_CORES = 1.7    # the least speed-up of the loop on two threads for two-thread figures to count
 _START = {}
 
 
@@ -33,9 +35,51 @@ def calibration_ms(repeats: int = 5) -> float:
     return best * 1e3
 
 
+@numba.njit(parallel=True)
+def _gathers(x, index, width):
+    """Rows of ``width`` gathered reads, like a pair pass's (its loads, not its arithmetic)."""
+    out = np.empty(index.size // width)
+    for a in numba.prange(out.size):
+        s = 0.0
+        for n in range(a * width, (a + 1) * width):
+            s += x[index[n]]
+        out[a] = s
+    return out
+
+
+def two_core_speedup(repeats: int = 7) -> float:
+    """A gather loop shaped like the pair passes (400 000 rows of 48 reads within +-300 of the
+    row, 3 MB of data, 77 MB of indices) on one thread and on two: the time ratio.
+
+    About 2 when the code gets both virtual CPUs' full speed; less when the host shares their
+    cores or their memory with another guest, which the guest does not see (CPU time over wall
+    time stays 2).  A dependent chain of arithmetic is not a good probe: it scaled 2.0x at a
+    time when the passes did not scale at all."""
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        return float("nan")
+    rng = np.random.default_rng(0)
+    rows, width = 400_000, 48
+    x = rng.random(rows)
+    index = (np.repeat(np.arange(rows), width) + rng.integers(-300, 300, rows * width)).clip(
+        0, rows - 1).astype(np.int32)
+    before = numba.get_num_threads()
+    best = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        _gathers(x, index, width)
+        best[threads] = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _gathers(x, index, width)
+            best[threads] = min(best[threads], time.perf_counter() - t0)
+    numba.set_num_threads(before)
+    return best[1] / best[2]
+
+
 def pytest_configure(config):
     _START.update(load=os.getloadavg()[0], calibration=calibration_ms(),
-                  wall=time.perf_counter(), cpu=time.process_time())
+                  two_cores=two_core_speedup(), wall=time.perf_counter(),
+                  cpu=time.process_time())
 
 
 def pytest_benchmark_update_machine_info(config, machine_info):
@@ -49,6 +93,10 @@ def pytest_benchmark_update_machine_info(config, machine_info):
     machine_info["calibration_ms_start"] = _START["calibration"]
     machine_info["calibration_ms_end"] = end
     machine_info["steady"] = abs(end / _START["calibration"] - 1.0) <= STEADY
+    two = two_core_speedup()
+    machine_info["two_core_speedup_start"] = _START["two_cores"]
+    machine_info["two_core_speedup_end"] = two
+    machine_info["two_cores"] = bool(min(_START["two_cores"], two) >= TWO_CORES)
 
 
 def pytest_collection_modifyitems(items):

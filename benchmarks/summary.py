@@ -28,7 +28,14 @@ def machine_state(mach: dict) -> str:
     if "calibration_ms_start" in mach:
         parts.append(f"a fixed one-core loop {mach['calibration_ms_start']:.1f} ms at the start, "
                      f"{mach['calibration_ms_end']:.1f} ms at the end")
-    return f"Machine state: {verdict} ({'; '.join(parts)})."
+    if "two_core_speedup_start" in mach:
+        parts.append(f"the same loop twice ran {mach['two_core_speedup_start']:.2f}x and "
+                     f"{mach['two_core_speedup_end']:.2f}x faster on two threads than on one")
+    line = f"Machine state: {verdict} ({'; '.join(parts)})."
+    if "two_cores" in mach and not mach["two_cores"]:
+        line += (" **The figures on two threads are NOT VALID**: the host did not give the "
+                 "second virtual CPU's full speed (a speed-up under 1.7 for independent work).")
+    return line
 
 
 def summarise(data: dict) -> str:
@@ -63,7 +70,29 @@ def summarise(data: dict) -> str:
             fits.append(f"| {phase} | {int(ns.min()):,} to {int(ns.max()):,} | {p:.3f} |")
     lines += ["", "## Cost exponent", "", "Fitted t ~ N^p over the sizes run.", "",
               "| phase | N range | p |", "|---|---|---|"] + fits
+    lines += thread_speedups(groups)
     return "\n".join(lines) + "\n"
+
+
+def thread_speedups(groups) -> list[str]:
+    """The N = 1e5 step's own speed-up from one thread to two (issue 14 keeps at least 1.7x):
+    the benchmarks ran one after the other, so a host that shared a core meanwhile shows here."""
+    times = defaultdict(dict)
+    for (suite, name, phase), rows in groups.items():
+        if name != "step_dam_break_threads":
+            continue
+        for n, t, info in rows:
+            times[phase.rsplit(",", 1)[0]][info.get("threads")] = t
+    out = []
+    for phase, by in times.items():
+        if 1 in by and 2 in by:
+            out.append(f"| {phase} | {by[1]:.4g} | {by[2]:.4g} | {by[1] / by[2]:.2f} |")
+    if not out:
+        return []
+    return ["", "## One thread against two", "",
+            "Median step time [s] and the speed-up; below 1.7 the two-thread figure measures "
+            "the host as much as the code (compare the gather loop in the machine state).", "",
+            "| phase | 1 thread | 2 threads | speed-up |", "|---|---|---|---|"] + out
 
 
 def main(argv=None):
