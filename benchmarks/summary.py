@@ -29,12 +29,14 @@ def machine_state(mach: dict) -> str:
         parts.append(f"a fixed one-core loop {mach['calibration_ms_start']:.1f} ms at the start, "
                      f"{mach['calibration_ms_end']:.1f} ms at the end")
     if "two_core_speedup_start" in mach:
-        parts.append(f"the same loop twice ran {mach['two_core_speedup_start']:.2f}x and "
-                     f"{mach['two_core_speedup_end']:.2f}x faster on two threads than on one")
+        parts.append(f"a gather loop like the pair passes ran "
+                     f"{mach['two_core_speedup_start']:.2f}x and {mach['two_core_speedup_end']:.2f}x "
+                     "faster on two threads than on one")
     line = f"Machine state: {verdict} ({'; '.join(parts)})."
     if "two_cores" in mach and not mach["two_cores"]:
         line += (" **The figures on two threads are NOT VALID**: the host did not give the "
-                 "second virtual CPU's full speed (a speed-up under 1.7 for independent work).")
+                 "second virtual CPU's full speed (the gather loop, shaped like the pair passes, "
+                 "ran less than 1.7x faster on two threads).")
     return line
 
 

@@ -55,7 +55,7 @@ def diffusion_term(V_b, drho, f, gx_ab, gy_ab, wx, wy):
     rho_b - rho_a, ``f`` the kernel's gradient factor (grad_a W_ab = f x_ab, eq. 23, so
     ``wx, wy`` = f x_ab, f y_ab), ``gx_ab, gy_ab`` = g_a + g_b.
 
-    For a radial kernel the first part needs no division: x_ba . grad_a W_ab / r^2 = -f
-    (x_ab . x_ab / r^2), so 2 drho x_ba / r^2 . grad_a W_ab = -2 drho f, exactly in
-    arithmetic (the pair passes skip r = 0, where the quotient is undefined)."""
+    For a radial kernel the first part needs no division: x_ba . grad_a W_ab = -f x_ab . x_ab
+    = -f r^2, so 2 drho x_ba / r^2 . grad_a W_ab = -2 drho f, exactly in arithmetic (the pair
+    passes skip r = 0, where the quotient is undefined)."""
     return (-2.0 * drho * f - gx_ab * wx - gy_ab * wy) * V_b
