@@ -12,9 +12,10 @@ then makes two gather passes over it:
    gradients where the scene has them.
 
 Each pass evaluates the kernel once per pair and adds the named pair terms of the modules that
-hold them.  For the Gaussians a particle's row of exponentials is computed first, in a loop of
-its own (:func:`row_exponentials`), which the compiler vectorises; the sum over the row then
-reads W and F from it (``kernel_wf_at``).  Only what the scene needs is computed: no
+hold them.  A particle's row of separations is gathered first and, for the Gaussians, its row of
+exponentials computed from it in a loop of its own, which the compiler vectorises
+(:func:`row_pairs`); the sums over the row then read x_ab and W, F from them
+(``kernel_wf_at``).  Only what the scene needs is computed: no
 ghosts without walls, no first pass without XSPH or renormalised diffusion, a term that is
 off is skipped, not multiplied by zero (an inviscid scene never evaluates a viscous term), no
 cylinder solve without a cylinder.  With a cylinder (``sphref.cylinder``) its virtual
@@ -51,29 +52,33 @@ ROW_PAD = 8   # float64s (a 64-byte cache line) between the ends of two threads'
 
 
 def scratch_rows(start: np.ndarray) -> np.ndarray:
-    """One scratch row per thread (numba's thread ids), as long as the longest row of the
-    neighbour list with row starts ``start``: where the pair passes put a row's exponentials.
-    The rows are padded to whole cache lines and one more, so that no two threads ever write
-    to the same cache line (false sharing)."""
+    """Three scratch rows per thread (numba's thread ids), as long as the longest row of the
+    neighbour list with row starts ``start``: where the pair passes put a row's separations
+    x_ab, y_ab and exponentials (:func:`row_pairs`).  The rows are padded to whole cache lines
+    and one more, so that no two threads ever write to the same cache line (false sharing)."""
     longest = int(np.max(np.diff(start))) if start.size > 1 else 0
     width = -(-longest // ROW_PAD) * ROW_PAD + ROW_PAD
-    return np.empty((numba.config.NUMBA_NUM_THREADS, width))
+    return np.empty((numba.config.NUMBA_NUM_THREADS, 3, width))
 
 
 @njit(cache=True, inline="always")
-def row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e):
-    """e[n - n0] = exp(-|x_a - x_b|^2 / h^2) for the row entries n0 <= n < n1 of a Gaussian
-    kernel ``k`` (nothing for the others): first q^2 (gathered), then the exponentials in a
-    loop without gathers or branches, which runs four at a time (``kernels.exp_minus``).
-    Entries in the list's skin, beyond the support, are computed at q = R and never read."""
-    if not is_gaussian(k):
-        return
+def row_pairs(k, xa, ya, x, y, index, n0, n1, box, row):
+    """For the row entries n0 <= n < n1 of particle a: row[0, j], row[1, j] = x_ab, y_ab
+    (j = n - n0; gathered once, read by every sum of the pass) and, for a Gaussian kernel ``k``,
+    row[2, j] = exp(-|x_ab|^2 / h^2), in a loop without gathers or branches that runs four at a
+    time (``kernels.exp_minus``).  Entries in the list's skin, beyond the support, get their
+    exponential at q = R and are never read."""
+    xs, ys, e = row[0], row[1], row[2]
     for j in range(n1 - n0):
         b = index[n0 + j]
         x_ab, y_ab = separation(xa, ya, x[b], y[b], box)
+        xs[j] = x_ab
+        ys[j] = y_ab
         e[j] = min((x_ab * x_ab + y_ab * y_ab) * k.inv_h2, k.R * k.R)
-    for j in range(n1 - n0):
-        e[j] = exp_of_q2(k, e[j])
+    if is_gaussian(k):
+        for j in range(n1 - n0):
+            e[j] = exp_of_q2(k, e[j])
+    return xs, ys, e
 
 
 @njit(cache=True, parallel=True)
@@ -97,11 +102,11 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
         xa, ya, ua, va, rho_a = x[a], y[a], u[a], v[a], rho[a]
         su = sv = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        n0, n1, e = start[a], start[a + 1], rows[numba.get_thread_id()]
-        row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e)
+        n0, n1 = start[a], start[a + 1]
+        xs, ys, e = row_pairs(k, xa, ya, x, y, index, n0, n1, box, rows[numba.get_thread_id()])
         for n in range(n0, n1):
             b = index[n]
-            x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
+            x_ab, y_ab = xs[n - n0], ys[n - n0]                  # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
             if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
                 continue
@@ -171,11 +176,11 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        n0, n1, e = start[a], start[a + 1], rows[numba.get_thread_id()]
-        row_exponentials(k, xa, ya, x, y, index, n0, n1, box, e)
+        n0, n1 = start[a], start[a + 1]
+        xs, ys, e = row_pairs(k, xa, ya, x, y, index, n0, n1, box, rows[numba.get_thread_id()])
         for n in range(n0, n1):
             b = index[n]
-            x_ab, y_ab = separation(xa, ya, x[b], y[b], box)    # x_ab = x_a - x_b
+            x_ab, y_ab = xs[n - n0], ys[n - n0]                  # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
             if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
                 continue
@@ -211,7 +216,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
             for n in range(n0, n1):
                 b = index[n]
-                x_ab, y_ab = separation(xa, ya, x[b], y[b], box)
+                x_ab, y_ab = xs[n - n0], ys[n - n0]
                 r2 = x_ab * x_ab + y_ab * y_ab
                 if r2 > k.support2:
                     continue
