@@ -66,8 +66,9 @@ def row_pairs(k, xa, ya, x, y, index, n0, n1, box, row):
     """For the row entries n0 <= n < n1 of particle a: row[0, j], row[1, j] = x_ab, y_ab
     (j = n - n0; gathered once, read by every sum of the pass) and, for a Gaussian kernel ``k``,
     row[2, j] = exp(-|x_ab|^2 / h^2), in a loop without gathers or branches that runs four at a
-    time (``kernels.exp_minus``).  Entries in the list's skin, beyond the support, get their
-    exponential at q = R and are never read."""
+    time (``kernels.exp_minus``; for the other kernels row[2] keeps q^2 and is not read).
+    Entries in the list's skin, beyond the support, get their exponential at q = R and are
+    never read."""
     xs, ys, e = row[0], row[1], row[2]
     for j in range(n1 - n0):
         b = index[n0 + j]
