@@ -197,7 +197,7 @@ def _scan(xq, yq, xs, ys, order, cell_start, x0, y0, cx, cy, ncx, ncy, box, r2ma
     out[0:n] (``out`` None: only counted); returns n.
 
     Branch-free over the candidates: each is written at out[n] and n advances only when it is
-    in reach, since which candidates are follows no pattern a branch predictor could learn
+    in reach, since which candidates are in reach follows no pattern a branch predictor learns
     (so ``out`` must hold every candidate of the nine cells, plus one)."""
     ix, iy = _cell_of(xq, yq, x0, y0, cx, cy, ncx, ncy, box)
     jx0, nx, wrapx = _axis_cells(ix, ncx, box.Lx > 0.0)
