@@ -91,7 +91,7 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
     Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``).
     ``V`` = m / rho of every source.  A term that is off is passed as ``None`` (see
     :func:`rates_pass`): ``eps = None`` leaves G = v (no XSPH sum), ``n_src = None`` computes no
-    gradient.  ``rows``: one scratch row per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
+    gradient.  ``rows``: three scratch rows per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
     gy (gx, gy empty without the gradient).
     """
     Gu = np.empty(nf)
@@ -143,7 +143,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
-    corrected velocities of eq. (50); ``rows`` one scratch row per thread (:func:`scratch_rows`).
+    corrected velocities of eq. (50); ``rows`` three scratch rows per thread (:func:`scratch_rows`).
     The optional terms are passed as ``None`` when off: numba then compiles the pass without
     them (a test ``term is None`` on an argument is resolved when the pass is compiled, so an
     absent term costs nothing at the pairs, not even a branch):
