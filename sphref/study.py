@@ -202,8 +202,9 @@ def wave_plateau_error_dispersive(rec: RunRecord) -> float:
 
 def _cylinder_force_error(rec: RunRecord, column: str) -> float:
     """The stream past the cylinder: |mean F_x / mean reference - 1| over the rows from s = a/8
-    to the end (``scenes.cylinder_stream.reference_force``: potential flow corrected for the
-    blockage and the weak compressibility; the ``F_ratio_window_mean`` of the verification case
+    to the end (``scenes.cylinder_stream.reference_force``: potential flow as the weakly
+    compressible fluid answers it in a free field, exact until the channel's walls and images
+    act, ``acoustic_return_time``; the ``F_ratio_window_mean`` of the verification case
     ``potential_flow_cylinder``); NaN for a run that stopped before its end time."""
     from .scenes.cylinder_stream import reference_force
     s, p = rec.series, rec.scene.params

@@ -302,3 +302,27 @@ def test_a_run_warns_when_the_sampled_resultant_and_the_pair_force_disagree():
     s = res.series
     apart = np.hypot(s.cylinder_fx_sampled - s.cylinder_fx, s.cylinder_fy_sampled - s.cylinder_fy)
     assert (apart > 0.1 * np.hypot(s.cylinder_fx, s.cylinder_fy)).any()
+
+
+def test_the_channel_acts_on_the_cylinder_only_once_its_sound_has_returned():
+    """Causality in the weakly compressible model: the stream past the cylinder in a channel of
+    8 D and in one of 12 D gives the same force until the sound the cylinder radiates has come
+    back from the nearer walls, t_r = (H - 2a)/c0 (the reference of ``potential_flow_cylinder``
+    is the free field until then), although the incompressible blockage (1 - c)/(1 + c) of the
+    two channels differs by 1.4 %.  Measured at D/dx = 6: 2e-10 apart at 0.15 s = 0.47 t_r,
+    1e-4 at 0.85 t_r, 1e-3 at 0.94 t_r (the kernel's reach runs slightly ahead of the sound)."""
+    from sphref.scenes.cylinder_stream import acoustic_return_time, blockage_factor
+    force = {}
+    for dom in (8.0, 12.0):
+        sc = build_scene("cylinder_stream", {"d_over_dx": 6, "domain_over_d": dom,
+                                             "series_dt": 0.005, "t_end": 0.28})
+        force[dom] = Runner(sc).run(progress=False).series
+        if dom == 8.0:
+            t_r = acoustic_return_time(sc)
+    a, b = force[8.0], force[12.0]
+    same = np.abs(a["t"].to_numpy() - b["t"].to_numpy()) < 1e-12   # the same steps taken
+    early = same & (a["t"] > 0.05) & (a["t"] <= 0.85 * t_r)
+    assert early.sum() >= 30
+    gap = np.abs(a.cylinder_fx[early] / b.cylinder_fx[early] - 1.0)
+    assert gap.max() < 2e-4
+    assert abs(blockage_factor(0.05, 0.8) / blockage_factor(0.05, 1.2) - 1.0) > 0.013

@@ -275,15 +275,17 @@ def test_the_dispersive_wave_plateau_error_against_its_definition():
 
 
 def test_the_cylinder_force_error_against_its_definition():
-    """A series whose force is the corrected reference (blockage, compressibility) computed
-    here from its closed parts has an error of round-off; 1.1 times it (the pair force) or 0.95
-    times it (the sampled force) 0.1 and 0.05; rows before s = a/8 are not read; a run that
-    stopped early has none."""
+    """A series whose force is the corrected reference (the free-field compressible answer)
+    computed here from its closed parts has an error of round-off; 1.1 times it (the pair
+    force) or 0.95 times it (the sampled force) 0.1 and 0.05; rows before s = a/8 are not read;
+    a run that stopped early has none.  The incompressible limit carries the image array's
+    blockage; the free field holds until the sound returns from the walls, (H - 2a) / c0."""
     import math
     import numpy as np
     from scipy.special import h2vp, hankel2
     from sphref.scenes import build_scene
-    from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing
+    from sphref.scenes.cylinder_stream import acoustic_return_time, blockage_factor, \
+        compressible_forcing, reference_force_incompressible
     from sphref.study import RunRecord, measure
     sc = build_scene("cylinder_stream", {"d_over_dx": 6})
     a, H = 0.05, 0.8
@@ -296,7 +298,10 @@ def test_the_cylinder_force_error_against_its_definition():
     t = np.linspace(0.0, sc.t_end, 400)
     f = np.array([stream.f(ti) for ti in t])       # incompressible limit: the body force itself
     assert np.allclose(compressible_forcing(stream, 1e4, a, t), f, atol=1e-3 * stream.f0)
-    F = 1000.0 * math.pi * a * a * blockage_factor(a, H) * compressible_forcing(stream, sc.c0, a, t)
+    F = 1000.0 * math.pi * a * a * compressible_forcing(stream, sc.c0, a, t)
+    assert np.allclose(reference_force_incompressible(sc, t),
+                       1000.0 * math.pi * a * a * (1 - c) / (1 + c) * f, rtol=1e-14, atol=0.0)
+    assert acoustic_return_time(sc) == pytest.approx((H - 2 * a) / sc.c0, rel=1e-15)
     s = np.array([stream.s(ti) for ti in t])
     early = s < a / 8
     fake = pd.DataFrame({"t": t, "s_stream": s, "cylinder_fx": np.where(early, 50.0, 1.1 * F),

@@ -78,8 +78,11 @@ def cylinder_stream(*, cylinder, cylinder_d, d_over_dx, domain_over_d, f0, t_end
 
 
 # -- the reference of the early flow ----------------------------------------------------------
-# Potential flow past the cylinder in the periodic channel, corrected for the blockage and for
-# the weak compressibility (docs/cylinder.md, section 4): F = rho pi a^2 f_c (1 - c) / (1 + c).
+# The weakly compressible model's own answer (docs/cylinder.md, section 4): until the sound the
+# cylinder radiates returns from the walls and the periodic images, the cylinder is in a free
+# field, F = rho pi a^2 f_c (f_c: the body force as the compressible fluid answers it); the
+# blockage of the image array, F = rho pi a^2 f (1 - c)/(1 + c), is the incompressible limit,
+# reached only after the images' waves have come and gone.
 
 
 def blockage_factor(a: float, H: float) -> float:
@@ -111,10 +114,30 @@ def compressible_forcing(stream, c0: float, a: float, times, dt: float = 2e-5,
     return np.interp(np.asarray(times, float), t, f_c)
 
 
+def acoustic_return_time(scene) -> float:
+    """The first instant at which the channel can act on the cylinder in the weakly compressible
+    model [s]: (H - 2a) / c0, the sound the cylinder radiates from t = 0 reaching a wall (H/2 - a
+    away) and coming back, and the sound of the nearest periodic image (surface L - 2a away,
+    L = H).  Before it the cylinder is in a free field (docs/cylinder.md, section 4)."""
+    D = scene.params["cylinder_d"]
+    return (scene.params["domain_over_d"] * D - D) / scene.c0
+
+
 def reference_force(scene, times) -> np.ndarray:
-    """F_x of the corrected reference at ``times`` [N/m]: rho0 pi a^2 (1 - c)/(1 + c) times the
-    body force as the weakly compressible fluid answers it (:func:`compressible_forcing`)."""
+    """F_x of the corrected reference at ``times`` [N/m]: rho0 pi a^2 times the body force as the
+    weakly compressible fluid answers it (:func:`compressible_forcing`), the free-field answer;
+    exact until :func:`acoustic_return_time`, after which the walls' and images' waves enter
+    (docs/cylinder.md, section 4: the 8 D and 16 D channels give the same force to 1e-5 until
+    0.28 s, the return at 0.32 s)."""
+    a = 0.5 * scene.params["cylinder_d"]
+    return scene.params["rho0"] * math.pi * a * a * \
+        compressible_forcing(scene.forcing, scene.c0, a, times)
+
+
+def reference_force_incompressible(scene, times) -> np.ndarray:
+    """F_x of incompressible potential flow in the periodic channel at ``times`` [N/m]:
+    rho0 pi a^2 f (1 - c)/(1 + c) (:func:`blockage_factor`), the limit c0 -> infinity."""
     D = scene.params["cylinder_d"]
     a, H = 0.5 * D, scene.params["domain_over_d"] * D
-    return scene.params["rho0"] * math.pi * a * a * blockage_factor(a, H) * \
-        compressible_forcing(scene.forcing, scene.c0, a, times)
+    f = np.array([scene.forcing.f(t) for t in np.asarray(times, float)])
+    return scene.params["rho0"] * math.pi * a * a * blockage_factor(a, H) * f

@@ -19,7 +19,8 @@ from sphref.scenes import build_scene
 from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
 from sphref.scenes.common import scene_kernel
-from sphref.scenes.cylinder_stream import blockage_factor, compressible_forcing, reference_force
+from sphref.scenes.cylinder_stream import acoustic_return_time, blockage_factor, \
+    compressible_forcing, reference_force
 
 from ..harness import RECORD, Case, Expect
 
@@ -186,8 +187,11 @@ def measure_dynamic(method: str, n: int) -> dict:
     scene = build_scene("cylinder_stream", {**METHODS[method], "d_over_dx": n,
                                             "cylinder_d": D, "series_dt": 0.002})
     stream, cyl, H = scene.forcing, scene.cylinder, scene.params["domain_over_d"] * D
-    block = blockage_factor(A, H)            # F = rho pi a^2 f (1 - c) / (1 + c)
-    slow = 1.0 / (1.0 + math.pi * A * A / (H * H))   # mean stream: U' = f / (1 + c)
+    # the incompressible channel (the limit c0 -> infinity): the image array's blockage,
+    # F = rho pi a^2 f (1 - c) / (1 + c), and its mean stream U' = f / (1 + c)
+    block = blockage_factor(A, H)
+    slow = 1.0 / (1.0 + math.pi * A * A / (H * H))
+    t_return = acoustic_return_time(scene)   # the corrected reference is exact before it
     runner = Runner(scene)
     carry, clock, out, frames, series = None, None, {}, [], []
     penetrated, uncovered = 0.0, 0.0
@@ -200,19 +204,20 @@ def measure_dynamic(method: str, n: int) -> dict:
             p_inf = _far_pressure(fluid, runner.record.pressure(fluid), cyl.xc, H)
             f_inc = stream.f(res.t)
             f_c = float(compressible_forcing(stream, scene.c0, A, [res.t])[0])
-            Us = stream.U(res.t) * slow
             # boundary points with no fluid in reach (the fluid has left the surface): p = NaN
             uncovered = max(uncovered, float(np.mean(~np.isfinite(rep["p"]))))
-            p_ref = surface_pressure(cyl.theta, f_c * block, Us)
-            p_inc = surface_pressure(cyl.theta, f_inc * block, Us)
-            scale = RHO0 * A * f_inc * block
+            # the corrected reference: the free field (no blockage yet), compressible
+            p_ref = surface_pressure(cyl.theta, f_c, stream.U(res.t))
+            p_inc = surface_pressure(cyl.theta, f_inc * block, stream.U(res.t) * slow)
+            scale = RHO0 * A * f_inc
             tag = TAGS[q]
             out[f"p_rms_{tag}"] = float(np.sqrt(np.mean((rep["p"] - p_inf - p_ref) ** 2)) / scale)
             out[f"p_rms_incompressible_{tag}"] = float(
                 np.sqrt(np.mean((rep["p"] - p_inf - p_inc) ** 2)) / scale)
-            F_ref = RHO0 * math.pi * A * A * f_c * block
+            F_ref = RHO0 * math.pi * A * A * f_c
             F_inc = RHO0 * math.pi * A * A * f_inc * block
             out[f"compressible_factor_{tag}"] = f_c / f_inc
+            out[f"after_return_{tag}"] = res.t - t_return   # > 0: the images' waves are in
             out[f"F_ratio_{tag}"] = rep["fx_pairs"] / F_ref
             out[f"F_sampled_ratio_{tag}"] = rep["fx"] / F_ref
             out[f"F_ratio_incompressible_{tag}"] = rep["fx_pairs"] / F_inc
@@ -246,6 +251,7 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["penetrated"] = penetrated
     out["uncovered_fraction"] = uncovered
     out["blockage_D_over_H"] = D / H
+    out["t_return"] = t_return
     out["mach"] = stream.U(scene.t_end) / scene.c0
     out["n_particles"] = scene.fluid.n
     out[RECORD] = {"frames": frames, "series": ser, "block": block,
@@ -277,19 +283,21 @@ eq. (51) against -grad p / rho [U^2/a] (the centripetal term, section 2).
 
 Dynamic: a channel periodic in x, H = L = 8 D, free-slip mirror walls at y = 0, H (blockage
 D/H = 1/8), the fluid at rest, then a body force f(t) = f0 sin^2(pi t / 2T) along x, constant
-after T (s(T) = a/8).  The incompressible reference is potential flow in the square array of
-cylinders the images make (docs/cylinder.md section 4):
-p - p_inf = -rho f B a cos(theta) + rho U_m^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f B,
-B = (1 - c)/(1 + c), c = pi a^2 / H^2, U_m = U / (1 + c).  The weakly compressible model's
-own answer (c0 = 10 U(t_end), Mach 0.1) multiplies the f terms by R(ka) = -H1(ka)/(ka H1'(ka))
-applied to the ramp (an FFT): F and p(theta) are judged against that corrected reference, and
-the incompressible comparison is reported beside it (``*_incompressible_*``).  F is the pair
-force on the virtual particles (what the fluid exchanges with the boundary); the resultant of
-the sampled p(theta) is ``F_sampled_ratio_*`` and their disagreement
-``sampled_pairs_disagreement``.  p_inf is the mean fluid pressure at least L/4 from the
-cylinder.  Compared when the stream has travelled s = a/8, a/4, a/2 (before separation; the
-periodic images' acoustic waves return after about 0.34 s).  The dynamic test runs at
-D/dx = 40 for the judged methods only (eq31 as written, the repaired schemes).
+after T (s(T) = a/8).  The weakly compressible model's own answer (c0 = 10 U(t_end), Mach 0.1)
+is the reference: until the sound the cylinder radiates returns from the walls and the
+periodic images, t_r = (H - 2a)/c0 = 0.3195 s, the cylinder is in a free field (the 8 D and
+16 D channels give the same force to 1e-5 until 0.28 s, docs/cylinder.md section 4), and
+p - p_inf = -rho f_c a cos(theta) + rho U^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f_c,
+f_c the body force convolved with R(ka) = -H1(ka)/(ka H1'(ka)) (an FFT of the ramp).  The
+incompressible limit, potential flow in the square array of cylinders the images make, is
+reported beside it (``*_incompressible_*``): f_c -> f B, B = (1 - c)/(1 + c),
+c = pi a^2 / H^2, U -> U / (1 + c).  F is the pair force on the virtual particles (what the
+fluid exchanges with the boundary); the resultant of the sampled p(theta) is
+``F_sampled_ratio_*`` and their disagreement ``sampled_pairs_disagreement``.  p_inf is the mean
+fluid pressure at least L/4 from the cylinder.  Compared when the stream has travelled
+s = a/8, a/4, a/2 (before separation; ``after_return_*`` is the instant less t_r: s = a/2 falls
+2 ms after the return, where the two channels differ by 0.09 % in force).  The dynamic test
+runs at D/dx = 40 for the judged methods only (eq31 as written, the repaired schemes).
 """
 
 
@@ -366,8 +374,8 @@ def _plots(res, outdir):
     ser = rec["series"]
     ax.plot(ser["s_stream"] / A, rec["block"] * ser["f_body"], "k:", lw=1.0,
             label="incompressible: rho pi a^2 f (1 - c)/(1 + c)")
-    ax.plot(ser["s_stream"] / A, rec["block"] * rec["f_c"], "k--", lw=1.2,
-            label="weakly compressible: f convolved with R(ka)")
+    ax.plot(ser["s_stream"] / A, rec["f_c"], "k--", lw=1.2,
+            label="weakly compressible, free field: f convolved with R(ka)")
     ax.set_xlabel("s / a (distance travelled by the stream)")
     ax.set_ylabel("F_x / (rho pi a^2)  [m/s^2]")
     ax.set_title(f"Force on the cylinder, D/dx = {n}", fontsize=10)
@@ -390,7 +398,7 @@ CASE = Case(
                "Monaghan & Kajtar (2009) eq. (3.1)"),
     requirement=("sphref shall, with its default cylinder boundary in a stream started from "
                  "rest, give at D/dx = 40 the force within 3 % of the corrected reference "
-                 "(blockage, weak compressibility), the pressure within 5 % RMS of rho a f and "
+                 "(the weakly compressible model's own free-field answer), the pressure within 5 % RMS of rho a f and "
                  "the sampled and pair forces within 2 % of each other (5 % at D/dx = 20), with "
                  "no fluid particle entering the cylinder; eq. (31) as written shall be measured "
                  "against its predicted continuity defect."),
