@@ -211,7 +211,11 @@ def measure_dynamic(method: str, n: int) -> dict:
             p_inc = surface_pressure(cyl.theta, f_inc * block, stream.U(res.t) * slow)
             scale = RHO0 * A * f_inc
             tag = TAGS[q]
-            out[f"p_rms_{tag}"] = float(np.sqrt(np.mean((rep["p"] - p_inf - p_ref) ** 2)) / scale)
+            err = rep["p"] - p_inf - p_ref
+            out[f"p_rms_{tag}"] = float(np.sqrt(np.mean(err ** 2)) / scale)
+            # the error's part uniform in theta (no force) and the rest, the shape of p(theta)
+            out[f"p_offset_{tag}"] = float(np.mean(err) / scale)
+            out[f"p_rms_shape_{tag}"] = float(np.sqrt(np.mean((err - np.mean(err)) ** 2)) / scale)
             out[f"p_rms_incompressible_{tag}"] = float(
                 np.sqrt(np.mean((rep["p"] - p_inf - p_inc) ** 2)) / scale)
             F_ref = RHO0 * math.pi * A * A * f_c
@@ -324,7 +328,9 @@ def _findings(df):
             f"{r.F_sampled_ratio_a2:.3f}; against incompressible theory "
             f"{r.F_ratio_incompressible_a8:.3f}, {r.F_ratio_incompressible_a4:.3f}, "
             f"{r.F_ratio_incompressible_a2:.3f}); RMS pressure error {r.p_rms_a8:.3f}, "
-            f"{r.p_rms_a4:.3f}, {r.p_rms_a2:.3f} rho a f; smallest gap {r.gap_min_over_dx:.2f} dx; "
+            f"{r.p_rms_a4:.3f}, {r.p_rms_a2:.3f} rho a f (its part uniform in theta "
+            f"{r.p_offset_a8:+.3f}, {r.p_offset_a4:+.3f}, {r.p_offset_a2:+.3f}; the rest "
+            f"{r.p_rms_shape_a8:.3f}, {r.p_rms_shape_a4:.3f}, {r.p_rms_shape_a2:.3f}); smallest gap {r.gap_min_over_dx:.2f} dx; "
             f"penetrated: {'yes' if r.penetrated else 'no'}.")
     return out
 
