@@ -32,6 +32,7 @@ test: $(STAMP)           ## the test suite (what CI runs)
 	$(PY) -m pytest -q
 
 verify: $(STAMP)         ## every verification case over its full ladder, writing reports/
+	$(PY) -m verification.stretched_lattice
 	$(PY) -m verification --tier full --workers $(WORKERS)
 
 verify-quick: $(STAMP)   ## the coarse tier

@@ -14,7 +14,7 @@ number of particles, not their anisotropy.  The SPH sums then see a lattice of s
 
 multiplies every gradient (eq. 51's pressure force, eq. 50's divergence) by L_a instead of I.
 This computes |L - I| on the perfect stretched lattice for the normalised Gaussian (eqs. 13, 23)
-at the smoothing lengths the solver offers; it needs no run.  The figures are exact sums, not
+at three smoothing lengths; it needs no run.  The figures are exact sums, not
 estimates: what they say about the run is that the error of the gradients at the stagnation
 points grows with s as the table shows, at every resolution.
 """
@@ -85,7 +85,7 @@ def write(rows: list[dict], out: Path = OUT) -> Path:
     png = out / "stretched_lattice.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    body = [f"# SPH sums on the lattice a stagnation point stretches\n",
+    body = ["# SPH sums on the lattice a stagnation point stretches\n",
             provenance_line(), "", __doc__.split("\n\n", 1)[1].strip(), "",
             markdown_table(pd.DataFrame(
                 [[x["h_over_dx"], x["s_over_a"], x["sigma"], x["L_err"], x["C_err"],

@@ -330,7 +330,8 @@ def _findings(df):
             f"{r.F_ratio_incompressible_a2:.3f}); RMS pressure error {r.p_rms_a8:.3f}, "
             f"{r.p_rms_a4:.3f}, {r.p_rms_a2:.3f} rho a f (its part uniform in theta "
             f"{r.p_offset_a8:+.3f}, {r.p_offset_a4:+.3f}, {r.p_offset_a2:+.3f}; the rest "
-            f"{r.p_rms_shape_a8:.3f}, {r.p_rms_shape_a4:.3f}, {r.p_rms_shape_a2:.3f}); smallest gap {r.gap_min_over_dx:.2f} dx; "
+            f"{r.p_rms_shape_a8:.3f}, {r.p_rms_shape_a4:.3f}, {r.p_rms_shape_a2:.3f}); "
+            f"smallest gap {r.gap_min_over_dx:.2f} dx; "
             f"penetrated: {'yes' if r.penetrated else 'no'}.")
     return out
 
@@ -404,8 +405,9 @@ CASE = Case(
                "Monaghan & Kajtar (2009) eq. (3.1)"),
     requirement=("sphref shall, with its default cylinder boundary in a stream started from "
                  "rest, give at D/dx = 40 the force within 3 % of the corrected reference "
-                 "(the weakly compressible model's own free-field answer), the pressure within 5 % RMS of rho a f and "
-                 "the sampled and pair forces within 2 % of each other (5 % at D/dx = 20), with "
+                 "(the weakly compressible model's own free-field answer), the pressure "
+                 "within 5 % RMS of rho a f and the sampled and pair forces within 2 % of "
+                 "each other (5 % at D/dx = 20), with "
                  "no fluid particle entering the cylinder; eq. (31) as written shall be measured "
                  "against its predicted continuity defect."),
     exact=surface_pressure,
