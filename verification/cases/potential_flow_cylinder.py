@@ -20,7 +20,7 @@ from sphref.fill import place_cylinder
 from sphref.momentum import StreamRamp
 from sphref.scenes.common import scene_kernel
 from sphref.scenes.cylinder_stream import acoustic_return_time, blockage_factor, \
-    compressible_forcing, reference_force
+    compressible_forcing, reference_force, reference_force_incompressible
 
 from ..harness import RECORD, Case, Expect
 
@@ -218,8 +218,8 @@ def measure_dynamic(method: str, n: int) -> dict:
             out[f"p_rms_shape_{tag}"] = float(np.sqrt(np.mean((err - np.mean(err)) ** 2)) / scale)
             out[f"p_rms_incompressible_{tag}"] = float(
                 np.sqrt(np.mean((rep["p"] - p_inf - p_inc) ** 2)) / scale)
-            F_ref = RHO0 * math.pi * A * A * f_c
-            F_inc = RHO0 * math.pi * A * A * f_inc * block
+            F_ref = float(reference_force(scene, [res.t])[0])
+            F_inc = float(reference_force_incompressible(scene, [res.t])[0])
             out[f"compressible_factor_{tag}"] = f_c / f_inc
             out[f"after_return_{tag}"] = res.t - t_return   # > 0: the images' waves are in
             out[f"F_ratio_{tag}"] = rep["fx_pairs"] / F_ref
