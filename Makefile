@@ -33,6 +33,7 @@ test: $(STAMP)           ## the test suite (what CI runs)
 
 verify: $(STAMP)         ## every verification case over its full ladder, writing reports/
 	$(PY) -m verification.stretched_lattice
+	$(PY) -m verification.compressible_cylinder
 	$(PY) -m verification --tier full --workers $(WORKERS)
 
 verify-quick: $(STAMP)   ## the coarse tier
