@@ -22,6 +22,7 @@ from sphref.scenes.common import scene_kernel
 from sphref.scenes.cylinder_stream import acoustic_return_time, blockage_factor, \
     compressible_forcing, reference_force, reference_force_incompressible
 
+from ..compressible_cylinder import periodic_interpolation, stream_answer
 from ..harness import RECORD, Case, Expect
 
 D = 0.1          # cylinder diameter [m] (both tests; the answers are in units of U, rho a f)
@@ -46,11 +47,18 @@ METHODS = {
     "marrone2011": {"cylinder": "marrone2011", "cylinder_pressure": "balance"},
     "marrone2011_no_xsph": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
                             "xsph_eps": 0.0},
+    # wider kernels: the stretched stagnation points' gradient error falls with h/dx
+    # (verification/stretched_lattice.py), at 1.5 and 2.4 times the neighbours
+    "marrone2011_h16": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
+                        "h_over_dx": 1.6},
+    "marrone2011_h20": {"cylinder": "marrone2011", "cylinder_pressure": "balance",
+                        "h_over_dx": 2.0},
 }
 # the default scheme at twice the sound speed (Mach 0.05): the compressible lag shrinks
 _U_MAX = StreamRamp(1.0, A).U(StreamRamp(1.0, A).time_at(0.5 * A))
 METHODS["marrone2011_c0_20U"] = {**METHODS["marrone2011"], "c0": 20.0 * _U_MAX}
-JUDGED = ("eq31", "eq31_extended", "marrone2011", "marrone2011_no_xsph")
+JUDGED = ("eq31", "eq31_extended", "marrone2011", "marrone2011_no_xsph", "marrone2011_h16",
+          "marrone2011_h20")
 FINE = 40   # the dynamic test runs at D/dx = 40 for the judged methods only (about 10 min each)
 
 
@@ -191,12 +199,17 @@ def measure_dynamic(method: str, n: int) -> dict:
     # F = rho pi a^2 f (1 - c) / (1 + c), and its mean stream U' = f / (1 + c)
     block = blockage_factor(A, H)
     slow = 1.0 / (1.0 + math.pi * A * A / (H * H))
-    t_return = acoustic_return_time(scene)   # the corrected reference is exact before it
+    t_return = acoustic_return_time(scene)   # the references are exact before it
+    # the weakly compressible model's whole answer in the free field (finite volumes,
+    # verification/compressible_cylinder.py): the corrected reference of p(theta) and F
+    answer = stream_answer(scene.params["f0"], A, scene.c0,
+                           tuple(stream.time_at(q * A) for q in FRACTIONS), rho0=RHO0,
+                           gamma=scene.params["gamma"])
     runner = Runner(scene)
     carry, clock, out, frames, series = None, None, {}, [], []
     penetrated, uncovered = 0.0, 0.0
     try:
-        for q in FRACTIONS:
+        for i, q in enumerate(FRACTIONS):
             res = runner.run(stream.time_at(q * A), carry, clock, progress=False)
             fluid, carry, clock = res.fluid, res.carry, res.clock   # at the instant; continue
             series.append(res.series)
@@ -206,28 +219,37 @@ def measure_dynamic(method: str, n: int) -> dict:
             f_c = float(compressible_forcing(stream, scene.c0, A, [res.t])[0])
             # boundary points with no fluid in reach (the fluid has left the surface): p = NaN
             uncovered = max(uncovered, float(np.mean(~np.isfinite(rep["p"]))))
-            # the corrected reference: the free field (no blockage yet), compressible
-            p_ref = surface_pressure(cyl.theta, f_c, stream.U(res.t))
-            p_inc = surface_pressure(cyl.theta, f_inc * block, stream.U(res.t) * slow)
             scale = RHO0 * A * f_inc
             tag = TAGS[q]
-            err = rep["p"] - p_inf - p_ref
+            # the corrected reference: the Euler answer, absolute (0: the fluid at rest); the
+            # channel's walls cannot act on the cylinder before t_return, so no p_inf is needed
+            p_euler = periodic_interpolation(answer["theta"], answer["p"][i], cyl.theta)
+            err = rep["p"] - p_euler
             out[f"p_rms_{tag}"] = float(np.sqrt(np.mean(err ** 2)) / scale)
             # the error's part uniform in theta (no force) and the rest, the shape of p(theta)
             out[f"p_offset_{tag}"] = float(np.mean(err) / scale)
             out[f"p_rms_shape_{tag}"] = float(np.sqrt(np.mean((err - np.mean(err)) ** 2)) / scale)
+            # the linear answer (R(ka)) and the incompressible one, both against p - p_inf
+            err_lin = rep["p"] - p_inf - surface_pressure(cyl.theta, f_c, stream.U(res.t))
+            out[f"p_rms_linear_{tag}"] = float(np.sqrt(np.mean(err_lin ** 2)) / scale)
+            out[f"p_offset_linear_{tag}"] = float(np.mean(err_lin) / scale)
+            p_inc = surface_pressure(cyl.theta, f_inc * block, stream.U(res.t) * slow)
             out[f"p_rms_incompressible_{tag}"] = float(
                 np.sqrt(np.mean((rep["p"] - p_inf - p_inc) ** 2)) / scale)
-            F_ref = float(reference_force(scene, [res.t])[0])
+            out[f"p_far_{tag}"] = p_inf / scale
+            F_ref = answer["Fx"][i]
+            F_lin = float(reference_force(scene, [res.t])[0])
             F_inc = float(reference_force_incompressible(scene, [res.t])[0])
             out[f"compressible_factor_{tag}"] = f_c / f_inc
+            out[f"second_order_factor_{tag}"] = F_ref / F_lin
             out[f"after_return_{tag}"] = res.t - t_return   # > 0: the images' waves are in
             out[f"F_ratio_{tag}"] = rep["fx_pairs"] / F_ref
             out[f"F_sampled_ratio_{tag}"] = rep["fx"] / F_ref
+            out[f"F_ratio_linear_{tag}"] = rep["fx_pairs"] / F_lin
             out[f"F_ratio_incompressible_{tag}"] = rep["fx_pairs"] / F_inc
             out[f"sampled_over_pairs_{tag}"] = rep["fx"] / rep["fx_pairs"]
             out[f"Fy_over_F_{tag}"] = rep["fy_pairs"] / F_ref
-            frames.append((res.t, q, rep["p"] - p_inf, p_ref, scale))
+            frames.append((res.t, q, rep["p"], p_euler, scale))
     except InstabilityError as err:
         penetrated = 1.0 if "cylinder" in str(err) else 0.0
         out["failure"] = str(err)
@@ -247,8 +269,12 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["sampled_pairs_disagreement"] = abs(worst("sampled_over_pairs") - 1.0)
     if not ser.empty:
         window = ser[ser["s_stream"] >= FRACTIONS[0] * A]
-        F_th = reference_force(scene, window["t"])       # the study measure's reference too
+        hist = answer["history"]
+        F_th = np.interp(window["t"], hist[:, 0], hist[:, 1])
         out["F_ratio_window_mean"] = float(window["cylinder_fx"].mean() / F_th.mean())
+        # the cylinder_force study's measure: against the linear answer
+        F_lin = reference_force(scene, window["t"])
+        out["F_ratio_window_mean_linear"] = float(window["cylinder_fx"].mean() / F_lin.mean())
         out["gap_min_over_dx"] = float(ser["cylinder_gap_min_over_dx"].min())
         out["cylinder_reflections"] = float(ser["cylinder_reflections"].max())
         penetrated = max(penetrated, float(out["cylinder_reflections"] > 0))
@@ -258,7 +284,7 @@ def measure_dynamic(method: str, n: int) -> dict:
     out["t_return"] = t_return
     out["mach"] = stream.U(scene.t_end) / scene.c0
     out["n_particles"] = scene.fluid.n
-    out[RECORD] = {"frames": frames, "series": ser, "block": block,
+    out[RECORD] = {"frames": frames, "series": ser, "block": block, "euler": answer["history"],
                    "f_c": compressible_forcing(stream, scene.c0, A, ser["t"])
                    if not ser.empty else None}          # for the figures (harness.Result)
     return out
@@ -290,17 +316,27 @@ D/H = 1/8), the fluid at rest, then a body force f(t) = f0 sin^2(pi t / 2T) alon
 after T (s(T) = a/8).  The weakly compressible model's own answer (c0 = 10 U(t_end), Mach 0.1)
 is the reference: until the sound the cylinder radiates returns from the walls and the
 periodic images, t_r = (H - 2a)/c0 = 0.3195 s, the cylinder is in a free field (the 8 D and
-16 D channels give the same force to 1e-5 until 0.28 s, docs/cylinder.md section 4), and
+16 D channels give the same force to 1e-5 until 0.28 s, docs/cylinder.md section 4).  That
+free-field answer is computed by an independent method, finite volumes for the same
+equations on a polar grid (verification/compressible_cylinder.py, n_theta = 128: within
+0.05 % of its grid-converged force, reports/verification/compressible_cylinder.md); p(theta)
+is compared in absolute terms (0: the fluid at rest, which is what the far field still is
+outside the sound front), F_x over its force.  Its linear part is analytic,
 p - p_inf = -rho f_c a cos(theta) + rho U^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f_c,
-f_c the body force convolved with R(ka) = -H1(ka)/(ka H1'(ka)) (an FFT of the ramp).  The
-incompressible limit, potential flow in the square array of cylinders the images make, is
-reported beside it (``*_incompressible_*``): f_c -> f B, B = (1 - c)/(1 + c),
-c = pi a^2 / H^2, U -> U / (1 + c).  F is the pair force on the virtual particles (what the
-fluid exchanges with the boundary); the resultant of the sampled p(theta) is
-``F_sampled_ratio_*`` and their disagreement ``sampled_pairs_disagreement``.  p_inf is the mean
-fluid pressure at least L/4 from the cylinder.  Compared when the stream has travelled
-s = a/8, a/4, a/2 (before separation; ``after_return_*`` is the instant less t_r: s = a/2 falls
-2 ms after the return, where the two channels differ by 0.09 % in force).  The dynamic test
+f_c the body force convolved with R(ka) = -H1(ka)/(ka H1'(ka)) (an FFT of the ramp), and is
+reported beside it (``*_linear_*``, against p - p_inf, p_inf the mean fluid pressure at least
+L/4 from the cylinder).  What the linear answer leaves out falls with the sound speed like
+M^2: the force over the linear one (``second_order_factor_*``) is 1.005, 1.014, 1.033, and a
+part of p uniform in theta, +0.033 to +0.036 rho a f, comes from the stream's Bernoulli
+suction acting through the compressibility (second order in the amplitude; it exerts no
+force).  The incompressible limit, potential
+flow in the square array of cylinders the images make, is reported too
+(``*_incompressible_*``): f_c -> f B, B = (1 - c)/(1 + c), c = pi a^2 / H^2, U -> U / (1 + c).
+F is the pair force on the virtual particles (what the fluid exchanges with the boundary);
+the resultant of the sampled p(theta) is ``F_sampled_ratio_*`` and their disagreement
+``sampled_pairs_disagreement``.  Compared when the stream has travelled s = a/8, a/4, a/2
+(before separation; ``after_return_*`` is the instant less t_r: s = a/2 falls 2 ms after the
+return, where the two channels differ by 0.09 % in force).  The dynamic test
 runs at D/dx = 40 for the judged methods only (eq31 as written, the repaired schemes).
 """
 
@@ -325,12 +361,16 @@ def _findings(df):
             f"{r.method} at D/dx = {int(r.resolution)}: force (pairs) over the corrected reference "
             f"{r.F_ratio_a8:.3f}, {r.F_ratio_a4:.3f}, {r.F_ratio_a2:.3f} at s = a/8, a/4, a/2 "
             f"(sampled {r.F_sampled_ratio_a8:.3f}, {r.F_sampled_ratio_a4:.3f}, "
-            f"{r.F_sampled_ratio_a2:.3f}; against incompressible theory "
+            f"{r.F_sampled_ratio_a2:.3f}; against the linear answer "
+            f"{r.F_ratio_linear_a8:.3f}, {r.F_ratio_linear_a4:.3f}, {r.F_ratio_linear_a2:.3f}; "
+            f"against incompressible theory "
             f"{r.F_ratio_incompressible_a8:.3f}, {r.F_ratio_incompressible_a4:.3f}, "
             f"{r.F_ratio_incompressible_a2:.3f}); RMS pressure error {r.p_rms_a8:.3f}, "
             f"{r.p_rms_a4:.3f}, {r.p_rms_a2:.3f} rho a f (its part uniform in theta "
             f"{r.p_offset_a8:+.3f}, {r.p_offset_a4:+.3f}, {r.p_offset_a2:+.3f}; the rest "
-            f"{r.p_rms_shape_a8:.3f}, {r.p_rms_shape_a4:.3f}, {r.p_rms_shape_a2:.3f}); "
+            f"{r.p_rms_shape_a8:.3f}, {r.p_rms_shape_a4:.3f}, {r.p_rms_shape_a2:.3f}; against "
+            f"the linear answer {r.p_rms_linear_a8:.3f}, {r.p_rms_linear_a4:.3f}, "
+            f"{r.p_rms_linear_a2:.3f}); "
             f"smallest gap {r.gap_min_over_dx:.2f} dx; "
             f"penetrated: {'yes' if r.penetrated else 'no'}.")
     return out
@@ -358,14 +398,15 @@ def _plots(res, outdir):
             ns = p.size
             cyl_th = 360.0 * np.arange(ns) / ns
             line, = ax.plot(cyl_th, p / scale, ".", ms=3, label=f"s = {q:g} a (t = {t:.3f} s)")
-            # the theory curve at the same time
+            # the Euler answer at the same time
             ax.plot(np.degrees(th), np.interp(th, 2 * math.pi * np.arange(ns) / ns, p_ref / scale,
                                               period=2 * math.pi), "-", color=line.get_color(), lw=0.8)
         ax.set_title(f"{m}, D/dx = {n}", fontsize=9)
         ax.set_xlabel("theta [deg] (counter-clockwise from +x)")
         ax.legend(fontsize=7)
-    axes[0][0].set_ylabel("(p - p_inf) / (rho a f)")
-    fig.suptitle("Pressure on the cylinder (dots) against potential flow (lines)", fontsize=10)
+    axes[0][0].set_ylabel("p / (rho a f)  (0: the fluid at rest)")
+    fig.suptitle("Pressure on the cylinder (dots) against the weakly compressible Euler answer "
+                 "(lines)", fontsize=10)
     fig.tight_layout()
     path = outdir / "potential_flow_cylinder_pressure.png"
     fig.savefig(path, dpi=110)
@@ -382,7 +423,10 @@ def _plots(res, outdir):
     ax.plot(ser["s_stream"] / A, rec["block"] * ser["f_body"], "k:", lw=1.0,
             label="incompressible: rho pi a^2 f (1 - c)/(1 + c)")
     ax.plot(ser["s_stream"] / A, rec["f_c"], "k--", lw=1.2,
-            label="weakly compressible, free field: f convolved with R(ka)")
+            label="weakly compressible, linear: f convolved with R(ka)")
+    eu = rec["euler"]
+    ax.plot(np.interp(eu[:, 0], ser["t"], ser["s_stream"]) / A, eu[:, 1] / (RHO0 * math.pi * A * A),
+            "k-", lw=1.4, alpha=0.6, label="weakly compressible Euler, free field (finite volumes)")
     ax.set_xlabel("s / a (distance travelled by the stream)")
     ax.set_ylabel("F_x / (rho pi a^2)  [m/s^2]")
     ax.set_title(f"Force on the cylinder, D/dx = {n}", fontsize=10)
@@ -405,7 +449,8 @@ CASE = Case(
                "Monaghan & Kajtar (2009) eq. (3.1)"),
     requirement=("sphref shall, with its default cylinder boundary in a stream started from "
                  "rest, give at D/dx = 40 the force within 3 % of the corrected reference "
-                 "(the weakly compressible model's own free-field answer), the pressure "
+                 "(the weakly compressible model's own free-field answer, by finite volumes), "
+                 "the pressure "
                  "within 5 % RMS of rho a f and the sampled and pair forces within 2 % of "
                  "each other (5 % at D/dx = 20), with "
                  "no fluid particle entering the cylinder; eq. (31) as written shall be measured "
@@ -442,7 +487,8 @@ CASE = Case(
           for m in ("eq31_extended", "marrone2011")],
         *[Expect(m, "penetrated", "at_most", 0.0, "no fluid particle may enter the cylinder",
                  where=DYNAMIC) for m in JUDGED],
-        *[e for m in ("marrone2011", "marrone2011_no_xsph", "eq31_extended") for e in (
+        *[e for m in ("marrone2011", "marrone2011_no_xsph", "eq31_extended", "marrone2011_h16",
+                      "marrone2011_h20") for e in (
             Expect(m, "F_err_worst", "at_most", 0.03, "issue target: force within 3 % of the "
                    "corrected reference at s = a/8, a/4, a/2 at D/dx = 40", where=DYNAMIC, at=40),
             Expect(m, "p_rms_max", "at_most", 0.05, "issue target: RMS pressure within 5 % of "
