@@ -3,9 +3,9 @@ Euler equations around the cylinder in a free field, solved by finite volumes on
 
 The SPH case is judged against the weakly compressible model's own exact answer.  Its linear
 part is analytic (the compact dipole, R(ka), docs/cylinder.md section 4); what the linear
-theory leaves out - the part of p(theta) uniform in theta, which the accelerating stream's
-Bernoulli suction and its compressibility set at second order in the Mach number - has no
-closed form.  This module computes the whole answer with a method that shares nothing with
+theory leaves out - a part of p(theta) uniform in theta, which the accelerating stream's
+Bernoulli suction sets through the compressibility (second order in the amplitude), and a
+force a few percent above the linear one (third order) - has no closed form.  This module computes the whole answer with a method that shares nothing with
 SPH: the same equations (continuity, Euler with the body force f(t) e_x, the Tait equation of
 state with the scene's c0, rho0 and gamma) in conservative finite-volume form on a grid of
 annular sectors around r = a, out to a radius the sound does not reach back from in time.
@@ -14,9 +14,10 @@ Method (a textbook scheme, e.g. Toro 2009, chapters 10, 13, 14):
 
 - cells: Nr x Ntheta quadrilaterals with straight (chord) faces, so that a uniform pressure
   exerts no net force on any cell; radial spacing dx0 = a dtheta at the wall, growing by
-  ``growth`` per cell to ``dr_max``, then uniform to ``r_out``;
-- the state rho, rho u, rho v (Cartesian momentum: no geometric source terms, mass conserved
-  to round-off);
+  ``growth`` per cell to ``dr_max`` (0.2 a, and in proportion to dtheta above n_theta = 128),
+  then uniform to ``r_out``;
+- the state rho, rho u, rho v (Cartesian momentum: no geometric source terms; mass changes
+  only through the far boundary);
 - the kappa = 1/3 upwind-biased reconstruction of rho, u, v (third order on a uniform grid; the
   flow is smooth, so no limiter), the Rusanov (local Lax-Friedrichs) flux with the velocity jump
   scaled by the local Mach number (Thornber et al. 2008, J. Comput. Phys. 227: 4873: without it
@@ -174,9 +175,9 @@ class EulerCylinder:
         Lt = [self._reconstruct(q, 1) for q in (rho_, u, v)]
         Ft = self._flux([x[0] for x in Lt], [x[1] for x in Lt], self.nth_x, self.nth_y)
         out = []
-        for k, (fr, ft) in enumerate(zip(Fr, Ft)):
-            fr = fr * self.len_r
-            ft = ft * self.len_t
+        for fr, ft in zip(Fr, Ft):
+            fr = fr * self.len_r      # out through face i + 1 less in through face i
+            ft = ft * self.len_t      # out through j + 1/2 less in through j - 1/2
             div = (fr[1:] - fr[:-1]) + (ft - np.roll(ft, 1, axis=1))
             out.append(-div / self.area)
         out[1] = out[1] + rho * self.forcing.f(t)     # the body force on x-momentum
@@ -228,7 +229,7 @@ def solve(forcing, c0: float, a: float, times, n_theta: int = 128, r_out: float 
     times = sorted(float(t) for t in times)
     if r_out is None:
         r_out = a + 0.6 * c0 * times[-1] + 2.0 * a
-    g = polar_grid(a, n_theta, r_out, growth)
+    g = polar_grid(a, n_theta, r_out, growth, dr_max_over_a=0.2 * min(1.0, 128 / n_theta))
     s = EulerCylinder(g, forcing, c0, rho0, gamma, low_mach)
     out, hist = [], [(0.0, 0.0)]
     for t_goal in times:
@@ -375,8 +376,8 @@ def write(rows, curves, base, out: Path = OUT, a: float = 0.05, rho0: float = 10
             "Reading: in the linear limit the force tends to the analytic linear answer as the grid "
             "is refined (the solver's check: 1.0003-1.0006 at n_theta = 256, where one hundredth "
             "of the full amplitude's departure remains).  At full amplitude the answer departs "
-            "from the linear one in two ways, both of which fall with the sound speed like M^2 "
-            "(3.3-3.7 times from c0 = 10 to 20 U_max, the rest a logarithm of 2-D acoustics): a "
+            "from the linear one in two ways, both of which fall with the sound speed nearly like "
+            "M^2 (3.3-3.7 times from c0 = 10 to 20 U_max, where M^2 alone gives 4): a "
             "part of p uniform in theta, +0.033 to +0.036 rho a f, of second order in the "
             "amplitude (even under a reversal of the stream; "
             "`tests/test_compressible_cylinder.py` checks that it doubles with the amplitude), "
