@@ -43,11 +43,9 @@ def test_in_the_linear_limit_the_force_tends_to_the_analytic_compressible_answer
 def test_the_flow_is_symmetric_about_the_stream_axis(linear_runs):
     out, _, solver, _ = linear_runs[64]
     t, th, p, fx = out[-1]
-    n = th.size
     mirrored = p[::-1]                 # theta_j -> -theta_j on the cell-centre grid
     assert np.max(np.abs(p - mirrored)) < 1e-9 * np.max(np.abs(p))
     assert abs(solver.force()[1]) < 1e-9 * abs(fx)
-    assert n == 64
 
 
 def test_the_uniform_part_of_the_surface_pressure_is_of_second_order_in_the_amplitude(linear_runs):

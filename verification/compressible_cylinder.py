@@ -5,9 +5,10 @@ The SPH case is judged against the weakly compressible model's own exact answer.
 part is analytic (the compact dipole, R(ka), docs/cylinder.md section 4); what the linear
 theory leaves out - a part of p(theta) uniform in theta, which the accelerating stream's
 Bernoulli suction sets through the compressibility (second order in the amplitude), and a
-force a few percent above the linear one (third order) - has no closed form.  This module computes the whole answer with a method that shares nothing with
-SPH: the same equations (continuity, Euler with the body force f(t) e_x, the Tait equation of
-state with the scene's c0, rho0 and gamma) in conservative finite-volume form on a grid of
+force a few percent above the linear one (third order) - has no closed form.  This module
+computes the whole answer with a method that shares nothing with SPH but the equations
+(continuity, Euler with the body force f(t) e_x, the Tait equation of state with the
+scene's c0, rho0 and gamma, `sphref.eos`) in conservative finite-volume form on a grid of
 annular sectors around r = a, out to a radius the sound does not reach back from in time.
 
 Method (a textbook scheme, e.g. Toro 2009, chapters 10, 13, 14):
@@ -41,6 +42,10 @@ from pathlib import Path
 
 import numpy as np
 
+# the model's equation of state, eq. (6), and its sound speed (the same functions SPH uses: the
+# equations are shared, the discretisation is not)
+from sphref.eos import local_sound_speed, reference_pressure, tait_density, tait_pressure
+
 KAPPA = 1.0 / 3.0
 
 
@@ -70,15 +75,6 @@ def polar_grid(a: float, n_theta: int, r_out: float, growth: float = 1.03,
     return PolarGrid(np.array(faces), (np.arange(n_theta) + 0.5) * dth, a)
 
 
-def tait(rho, rho0, P0, gamma):
-    """Eq. (6): p = P0 ((rho / rho0)^gamma - 1)."""
-    return P0 * ((rho / rho0) ** gamma - 1.0)
-
-
-def tait_inverse(p, rho0, P0, gamma):
-    return rho0 * (1.0 + p / P0) ** (1.0 / gamma)
-
-
 class EulerCylinder:
     """The weakly compressible Euler equations around a fixed cylinder at the origin, the fluid
     at rest at t = 0 and accelerated by the body force ``forcing.f(t)`` along x."""
@@ -87,7 +83,7 @@ class EulerCylinder:
                  gamma: float = 7.0, low_mach: bool = True):
         self.low_mach = low_mach
         self.g, self.forcing, self.c0, self.rho0, self.gamma = grid, forcing, c0, rho0, gamma
-        self.P0 = rho0 * c0 * c0 / gamma
+        self.P0 = reference_pressure(c0, rho0, gamma)
         r, th, rf, dth = grid.r, grid.theta, grid.r_face, grid.dtheta
         self.cos, self.sin = np.cos(th)[None, :], np.sin(th)[None, :]
         # chord faces: radial faces (normal e_r(theta_j), length 2 r sin(dtheta/2)) and angular
@@ -110,14 +106,14 @@ class EulerCylinder:
         """Two mirror rows inside the wall and two far-field rows outside r_out."""
         c, s = self.cos, self.sin
         ur, ut = u * c + v * s, -u * s + v * c
-        p = tait(rho, self.rho0, self.P0, self.gamma)
+        p = tait_pressure(rho, self.rho0, self.P0, self.gamma)
         r0 = self.g.r[:2, None]
         a = self.g.a
         # dp/dr = rho (u_t^2 / a + f cos(theta)) at the wall; the mirror of cell k lies at
         # 2 a - r_k, 2 (r_k - a) below it
         dpdr = rho[:1] * (ut[:1] ** 2 / a + self.forcing.f(t) * c)
         p_g = p[:2] - 2.0 * (r0 - a) * dpdr
-        rho_g = tait_inverse(p_g, self.rho0, self.P0, self.gamma)
+        rho_g = tait_density(p_g, self.rho0, self.P0, self.gamma)
         ur_g, ut_g = -ur[:2], ut[:2]
         u_g, v_g = ur_g * c - ut_g * s, ur_g * s + ut_g * c
         Uf = self.forcing.U(t)
@@ -146,10 +142,10 @@ class EulerCylinder:
         out = []
         rL, uL, vL = L
         rR, uR, vR = R
-        pL = tait(rL, self.rho0, self.P0, self.gamma)
-        pR = tait(rR, self.rho0, self.P0, self.gamma)
-        cL = self.c0 * (rL / self.rho0) ** (0.5 * (self.gamma - 1.0))
-        cR = self.c0 * (rR / self.rho0) ** (0.5 * (self.gamma - 1.0))
+        pL = tait_pressure(rL, self.rho0, self.P0, self.gamma)
+        pR = tait_pressure(rR, self.rho0, self.P0, self.gamma)
+        cL = local_sound_speed(rL, self.rho0, self.P0, self.gamma)
+        cR = local_sound_speed(rR, self.rho0, self.P0, self.gamma)
         if self.low_mach:
             # Thornber et al. (2008): the velocity jump scaled by the local Mach number z, so
             # that the upwind dissipation does not swamp the O(M^2) pressure field
@@ -205,7 +201,7 @@ class EulerCylinder:
         """p(a, theta_j) [Pa] from the first cell and the normal momentum balance."""
         rho, u, v = self._primitives(self.rho, self.mx, self.my)
         ut = -u[0] * self.sin[0] + v[0] * self.cos[0]
-        p0 = tait(rho[0], self.rho0, self.P0, self.gamma)
+        p0 = tait_pressure(rho[0], self.rho0, self.P0, self.gamma)
         dpdr = rho[0] * (ut ** 2 / self.g.a + self.forcing.f(self.t) * self.cos[0])
         return p0 - (self.g.r[0] - self.g.a) * dpdr
 
@@ -376,8 +372,8 @@ def write(rows, curves, base, out: Path = OUT, a: float = 0.05, rho0: float = 10
             "Reading: in the linear limit the force tends to the analytic linear answer as the grid "
             "is refined (the solver's check: 1.0003-1.0006 at n_theta = 256, where one hundredth "
             "of the full amplitude's departure remains).  At full amplitude the answer departs "
-            "from the linear one in two ways, both of which fall with the sound speed nearly like "
-            "M^2 (3.3-3.7 times from c0 = 10 to 20 U_max, where M^2 alone gives 4): a "
+            "from the linear one in two ways, both of which fall with the sound speed roughly like "
+            "M^2 (2.5-3.7 times from c0 = 10 to 20 U_max, where M^2 alone gives 4): a "
             "part of p uniform in theta, +0.033 to +0.036 rho a f, of second order in the "
             "amplitude (even under a reversal of the stream; "
             "`tests/test_compressible_cylinder.py` checks that it doubles with the amplitude), "

@@ -325,11 +325,11 @@ outside the sound front), F_x over its force.  Its linear part is analytic,
 p - p_inf = -rho f_c a cos(theta) + rho U^2/2 (1 - 4 sin^2 theta), F_x = rho pi a^2 f_c,
 f_c the body force convolved with R(ka) = -H1(ka)/(ka H1'(ka)) (an FFT of the ramp), and is
 reported beside it (``*_linear_*``, against p - p_inf, p_inf the mean fluid pressure at least
-L/4 from the cylinder).  What the linear answer leaves out falls with the sound speed like
-M^2: the force over the linear one (``second_order_factor_*``) is 1.005, 1.014, 1.033, and a
-part of p uniform in theta, +0.033 to +0.036 rho a f, comes from the stream's Bernoulli
-suction acting through the compressibility (second order in the amplitude; it exerts no
-force).  The incompressible limit, potential
+L/4 from the cylinder).  What the linear answer leaves out falls with the sound speed
+roughly like M^2: the force over the linear one (``second_order_factor_*``) is 1.005,
+1.014, 1.033, and a part of p uniform in theta, +0.033 to +0.036 rho a f, comes from the
+stream's Bernoulli suction acting through the compressibility (second order in the
+amplitude; it exerts no force).  The incompressible limit, potential
 flow in the square array of cylinders the images make, is reported too
 (``*_incompressible_*``): f_c -> f B, B = (1 - c)/(1 + c), c = pi a^2 / H^2, U -> U / (1 + c).
 F is the pair force on the virtual particles (what the fluid exchanges with the boundary);
