@@ -8,6 +8,7 @@ import pytest
 
 from sphref.momentum import StreamRamp
 from sphref.scenes.cylinder_stream import compressible_forcing
+from verification.cases.potential_flow_cylinder import surface_pressure
 from verification.compressible_cylinder import ScaledForcing, periodic_interpolation, solve
 
 A = 0.05
@@ -57,8 +58,7 @@ def test_the_uniform_part_of_the_surface_pressure_is_of_second_order_in_the_ampl
         t, th, p, _ = out[-1]
         f_c = amp * float(compressible_forcing(BASE, C0, A, [t])[0])
         U, f = forcing.U(t), forcing.f(t)
-        p_lin = -RHO0 * f_c * A * np.cos(th) + 0.5 * RHO0 * U * U * (1 - 4 * np.sin(th) ** 2)
-        parts.append(np.mean(p - p_lin) / (RHO0 * A * f))
+        parts.append(np.mean(p - surface_pressure(th, f_c, U, RHO0, A)) / (RHO0 * A * f))
     assert parts[0] > 0.0
     assert parts[1] / parts[0] == pytest.approx(2.0, rel=0.03)
 

@@ -211,9 +211,6 @@ class EulerCylinder:
         L = self.len_r[0, 0]
         return -float(np.sum(p * self.cos[0]) * L), -float(np.sum(p * self.sin[0]) * L)
 
-    def mass(self):
-        return float(np.sum(self.rho * self.area))
-
 
 def solve(forcing, c0: float, a: float, times, n_theta: int = 128, r_out: float | None = None,
           rho0: float = 1000.0, gamma: float = 7.0, cfl: float = 0.4, growth: float = 1.03,
@@ -291,6 +288,8 @@ def study(a: float = 0.05, f0: float = 1.0, rho0: float = 1000.0):
     in theta and the RMS of the rest, in units of rho a f."""
     from sphref.momentum import StreamRamp
     from sphref.scenes.cylinder_stream import compressible_forcing
+
+    from .cases.potential_flow_cylinder import surface_pressure   # the linear answer
     base = StreamRamp(f0, a)
     u_max = base.U(base.time_at(0.5 * a))
     times = [base.time_at(q * a) for q in FRACTIONS]
@@ -303,8 +302,7 @@ def study(a: float = 0.05, f0: float = 1.0, rho0: float = 1000.0):
             for (t, th, p, fx), q in zip(out, FRACTIONS):
                 f_c = amp * float(compressible_forcing(base, c0, a, [t])[0])
                 U, f = forcing.U(t), forcing.f(t)
-                p_lin = -rho0 * f_c * a * np.cos(th) + 0.5 * rho0 * U * U * (1 - 4 * np.sin(th) ** 2)
-                e = (p - p_lin) / (rho0 * a * f)
+                e = (p - surface_pressure(th, f_c, U, rho0, a)) / (rho0 * a * f)
                 rows.append({"run": label, "n_theta": n, "cells": solver.rho.size, "s_over_a": q,
                              "t": t, "F_over_linear": fx / (rho0 * math.pi * a * a * f_c),
                              "p_uniform": float(e.mean()),
@@ -318,6 +316,8 @@ def write(rows, curves, base, out: Path = OUT, a: float = 0.05, rho0: float = 10
     from sphref.plots import pyplot
     from sphref.provenance import markdown_table, provenance_line
     from sphref.scenes.cylinder_stream import compressible_forcing
+
+    from .cases.potential_flow_cylinder import surface_pressure
     out.mkdir(parents=True, exist_ok=True)
     df = pd.DataFrame(rows)
     plt = pyplot()
@@ -329,8 +329,8 @@ def write(rows, curves, base, out: Path = OUT, a: float = 0.05, rho0: float = 10
         f_c = float(compressible_forcing(base, c0, a, [t])[0])
         line, = ax0.plot(np.degrees(th), p / (rho0 * a * f), "-", lw=1.0,
                          label=f"Euler, t = {t:.3f} s")
-        p_lin = -rho0 * f_c * a * np.cos(th) + 0.5 * rho0 * U * U * (1 - 4 * np.sin(th) ** 2)
-        ax0.plot(np.degrees(th), p_lin / (rho0 * a * f), "--", lw=0.8, color=line.get_color())
+        ax0.plot(np.degrees(th), surface_pressure(th, f_c, U, rho0, a) / (rho0 * a * f), "--",
+                 lw=0.8, color=line.get_color())
     ax0.set_xlabel("theta [deg]")
     ax0.set_ylabel("p(a, theta) / (rho a f)")
     ax0.set_title("surface pressure: Euler (lines), linear answer (dashed)", fontsize=9)
