@@ -72,6 +72,11 @@ def cmd_run(args) -> int:
     print(f"sphref: {scene.name}, {scene.fluid.n} fluid particles, c0 = {scene.c0:.3g} m/s, "
           f"dx = {scene.dx:.4g} m -> {out}", flush=True)
     res = runner.run(progress=not args.quiet)
+    if runner.settled:
+        st = runner.settled
+        print(f"sphref: settled {st['settle_s']:g} s before t = 0 in {st['settle_steps']} damped "
+              f"steps (settle_tau = {st['settle_tau_s']:g} s), largest speed at release "
+              f"{st['settle_max_speed_m_s']:.3g} m/s")
     print(f"sphref: finished t = {res.t:.4g} s in {res.step} steps, {res.wall_s:.1f} s wall")
     if not args.no_plots:
         from .plots import plot_run

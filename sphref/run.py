@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numba
+import numpy as np
 import pandas as pd
 
 from . import io
@@ -90,6 +91,7 @@ class Runner:
         self.run_dir = self.dir.path if self.dir is not None else None
         self.time_step = TimeStep(scene, self.solver.scheme)   # time_step(fluid) -> dt
         self.reorder_every = int(s["reorder_every"])
+        self.settled: dict = {}    # what ``settle`` did before t = 0 (nothing: empty)
         self.threads = int(s["threads"]) if s["threads"] != AUTO else \
             (1 if scene.fluid.n < PARALLEL_FROM else numba.config.NUMBA_NUM_THREADS)
 
@@ -119,6 +121,7 @@ class Runner:
         try:
             if pos.step == 0:
                 check_initial(self, fluid)
+                fluid = self.settle(fluid)
             while True:
                 if interrupt.pressed:
                     raise KeyboardInterrupt
@@ -156,11 +159,43 @@ class Runner:
                 tick(bar, pos, t_end, dt, close=True)
             rec.unlock()
         wall = time.perf_counter() - wall0
-        rec.status(state="finished", t=pos.t, step=pos.step, wall_s=wall)
+        rec.status(state="finished", t=pos.t, step=pos.step, wall_s=wall, **self.settled)
         series, pressure = rec.collected()
         if carry is None:
             carry = (fluid, self.solver.stamp(pos))
         return RunResult(fluid, pos.t, pos.step, series, wall, dt, carry[1], pressure, carry[0])
+
+    def settle(self, fluid: Fluid) -> Fluid:
+        """The state at t = 0 brought to rest first: ``settle`` seconds of damped steps before
+        the run (our choice, not the paper's; docs/choices.md, "Settling before t = 0").
+
+        A built fill is at rest but not in the scheme's discrete balance: at D/dx = 8 the
+        flume's pair force on the cylinder starts 5.6 % below the buoyancy rho g pi a^2, and the
+        imbalance rings as sound for the whole second before the wave.  Dynamic relaxation
+        removes it: the ordinary steps of eqs. (54)-(55) over t in [-settle, 0], every velocity
+        multiplied by exp(-dt / settle_tau) after each step, the boundaries as they are at
+        t <= 0 (a generator plate at rest).  The run then starts at t = 0, step 0, from the
+        settled state; of the settling only its figures are kept (``self.settled``, and in
+        status.json).  ``settle = 0`` (the default of every scene but the flume) is the state
+        as built, bit for bit.
+        """
+        duration = float(self.scene.params.get("settle", 0.0))
+        if duration <= 0.0:
+            return fluid
+        tau = float(self.scene.params["settle_tau"])
+        t, n = -duration, 0
+        while t < 0.0:
+            dt = min(self.time_step(fluid), -t)
+            fluid = self.advance(fluid, t, n, dt)
+            damping = math.exp(-dt / tau)
+            fluid.u *= damping
+            fluid.v *= damping
+            t = t + dt if t + dt < 0.0 else 0.0
+            n += 1
+        self.solver.invalidate()        # the run's list is built from the settled state
+        self.settled = {"settle_s": duration, "settle_tau_s": tau, "settle_steps": n,
+                        "settle_max_speed_m_s": float(np.sqrt(fluid.u ** 2 + fluid.v ** 2).max())}
+        return fluid
 
     def advance(self, fluid: Fluid, t: float, step: int, dt: float) -> Fluid:
         """One step of eqs. (54)-(55) from (t, step), checked, with eq. (53) and the reorder

@@ -201,6 +201,15 @@ def resolve_filters(s: dict, has_cylinder: bool) -> tuple[str, str]:
         shifting = "lind2012" if has_cylinder else "none"
     return density, shifting
 
+# Scenes that start from water at rest declare these (sphref.run.Runner.settle).
+def settle_params(default: float) -> tuple:
+    return (Param("settle", default, "s", "damped settling before t = 0 (dynamic relaxation of "
+                  "the fill into the scheme's discrete balance, docs/choices.md); 0 = the fill "
+                  "as built", 0.0, 10.0),
+            Param("settle_tau", 0.01, "s", "time constant of the settling's velocity damping "
+                  "exp(-dt / settle_tau) per step", 1e-4, 1.0))
+
+
 # A cylinder can be placed in any scene that declares these (sphref.cylinder).
 CYLINDER_PARAMS = (
     Param("cylinder", "none", "-",

@@ -326,3 +326,23 @@ def test_the_channel_acts_on_the_cylinder_only_once_its_sound_has_returned():
     gap = np.abs(a.cylinder_fx[early] / b.cylinder_fx[early] - 1.0)
     assert gap.max() < 2e-4
     assert abs(blockage_factor(0.05, 0.8) / blockage_factor(0.05, 1.2) - 1.0) > 0.013
+
+
+def test_settling_brings_the_flume_fill_into_balance_with_the_buoyancy():
+    """Runner.settle (docs/choices.md, "Settling before t = 0"): the D/dx = 8 flume's fill as
+    built is at rest but out of the scheme's discrete balance, its pair force on the cylinder
+    5.6 % below the buoyancy rho g pi a^2; the damped steps before t = 0 bring it within 1 %
+    (measured 0.3 %), and the run starts from the settled state at t = 0, step 0."""
+    sc = build_scene("cylinder_flume", {"d_over_dx": 8, "t_end": 0.0})
+    a, g = sc.cylinder.a, sc.params["gravity"]
+    buoyancy = sc.params["rho0"] * g * math.pi * a ** 2
+    runner = Runner(sc, None)
+    as_built = runner.solver.cylinder_report(sc.fluid, 0.0)["fy_pairs"] / buoyancy - 1.0
+    res = runner.run(progress=False)
+    assert (res.t, res.step) == (0.0, 0)
+    assert runner.settled["settle_steps"] > 100 and runner.settled["settle_s"] == 0.1
+    settled = res.series["cylinder_fy"].iloc[0] / buoyancy - 1.0
+    assert as_built < -0.04
+    assert abs(settled) < 0.01
+    assert not np.array_equal(res.fluid.x, sc.fluid.x)     # the state moved, and nothing else:
+    assert res.fluid.m.sum() == sc.fluid.m.sum()           # the same particles, the same mass

@@ -12,7 +12,7 @@ from ..gauges import GAUGES, highest_particle_gauge, volume_gauge
 from ..momentum import body_force
 from ..particles import Fluid
 from ..scene import AUTO, CYLINDER_FILLS, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, \
-    Param, Scene, scene
+    Param, Scene, scene, settle_params
 from ..walls import SLIPS, Wall
 from .common import resting_water, scene_kernel
 
@@ -61,6 +61,7 @@ from .common import resting_water, scene_kernel
     Param("series_dt", 0.01, "s", "interval of rows in series.csv (and cylinder_pressure.csv)",
           1e-7, 1e6),
     Param("output_dt", 0.25, "s", "interval of snapshots and checkpoints", 1e-6, 1e6),
+    *settle_params(0.1),
 )
 
 
@@ -85,7 +86,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
         dx = cylinder_d / d_over_dx
     if preset == "paper":
         s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
-             "density_filter": "reinit", "shifting": "none"}
+             "density_filter": "reinit", "shifting": "none", "settle": 0.0}
         if s["cylinder"] != "none":
             s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
     piston = Piston(generator, A_m, eta, n, t_d)

@@ -9,7 +9,7 @@ from ..eos import tait_column_density
 from ..fill import place_cylinder
 from ..momentum import body_force
 from ..particles import Fluid
-from ..scene import CYLINDER_PARAMS, Param, Scene, lattice_mass, scene
+from ..scene import CYLINDER_PARAMS, Param, Scene, lattice_mass, scene, settle_params
 from ..walls import SLIPS
 from .common import resting_water, scene_kernel, tank_walls
 
@@ -25,6 +25,7 @@ from .common import resting_water, scene_kernel, tank_walls
           "of disorder; 0 = the perfect lattice)", 0.0, 0.3),
     Param("seed", 1, "-", "random seed of lattice_jitter", 0, 2**31 - 1),
     *CYLINDER_PARAMS,
+    *settle_params(0.0),
 )
 
 
