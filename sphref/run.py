@@ -121,7 +121,7 @@ class Runner:
         try:
             if pos.step == 0:
                 check_initial(self, fluid)
-                fluid = self.settle(fluid)
+                fluid = self.settle(fluid, bar)
             while True:
                 if interrupt.pressed:
                     raise KeyboardInterrupt
@@ -165,7 +165,7 @@ class Runner:
             carry = (fluid, self.solver.stamp(pos))
         return RunResult(fluid, pos.t, pos.step, series, wall, dt, carry[1], pressure, carry[0])
 
-    def settle(self, fluid: Fluid) -> Fluid:
+    def settle(self, fluid: Fluid, bar=None) -> Fluid:
         """The state at t = 0 brought to rest first: ``settle`` seconds of damped steps before
         the run (our choice, not the paper's; docs/choices.md, "Settling before t = 0").
 
@@ -192,6 +192,8 @@ class Runner:
             fluid.v *= damping
             t = t + dt if t + dt < 0.0 else 0.0
             n += 1
+            if bar is not None and n % 50 == 0:
+                bar.set_postfix_str(f"settling before t = 0: t = {t:.3g} s, step {n}")
         self.solver.invalidate()        # the run's list is built from the settled state
         self.settled = {"settle_s": duration, "settle_tau_s": tau, "settle_steps": n,
                         "settle_max_speed_m_s": float(np.sqrt(fluid.u ** 2 + fluid.v ** 2).max())}
