@@ -213,7 +213,9 @@ def settle_params(default: float) -> tuple:
 # A cylinder can be placed in any scene that declares these (sphref.cylinder).
 CYLINDER_PARAMS = (
     Param("cylinder", "none", "-",
-          "rigid cylinder boundary: none, eq31 (the paper), adami2012, monaghan_kajtar2009",
+          "rigid cylinder boundary: none, marrone2011 (fixed ghost particles, the flume's and "
+          "the stream's default, docs/cylinder.md), eq31 (the paper), eq31_extended, adami2012, "
+          "monaghan_kajtar2009",
           choices=CYLINDER_METHODS),
     Param("cylinder_x", 0.0, "m", "x of the cylinder's centre", -1e4, 1e4),
     Param("cylinder_y", 0.0, "m", "y of the cylinder's centre", -1e4, 1e4),
