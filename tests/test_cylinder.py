@@ -344,5 +344,5 @@ def test_settling_brings_the_flume_fill_into_balance_with_the_buoyancy():
     settled = res.series["cylinder_fy"].iloc[0] / buoyancy - 1.0
     assert as_built < -0.04
     assert abs(settled) < 0.01
-    assert not np.array_equal(res.fluid.x, sc.fluid.x)     # the state moved, and nothing else:
-    assert res.fluid.m.sum() == sc.fluid.m.sum()           # the same particles, the same mass
+    assert not np.array_equal(res.fluid.x, sc.fluid.x)     # the particles moved; their
+    assert res.fluid.m.sum() == sc.fluid.m.sum()           # number and mass did not

@@ -78,8 +78,10 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     default A_m = 0.2 m/s (A_m / sqrt(g d) = 0.12) the long-wave elevation is d A_m / sqrt(g d)
     = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s,
     an inviscid fluid and the paper's method: eq. (31) (with Adami's pressure), eq. (53)
-    every ``reinit_every`` steps, no shifting.  Series columns ``eta_<x>`` are the free-surface elevations at the
-    gauges, read as ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
+    every ``reinit_every`` steps, no shifting, no settling.  Otherwise the fill settles for
+    ``settle`` seconds before t = 0 with the plate at rest (``Runner.settle``, docs/choices.md).
+    Series columns ``eta_<x>`` are the free-surface elevations at the gauges, read as
+    ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
     """
     from ..generator import Piston, piston_wall
     if d_over_dx != AUTO:
