@@ -12,7 +12,7 @@ reflection from the far wall (after about 2.6 s).  So it is a check of size and 
 first passage (0.8-1.75 s), good to some tens of percent, not a reference for a few percent.
 
 Each run directory is one finished (or checkpointed) ``cylinder_flume`` run; the report lists
-the runs it read with their settings' resolution and end time.
+the runs it read with their resolution, Courant number, settling before t = 0 and end time.
 """
 from __future__ import annotations
 
@@ -59,7 +59,8 @@ def compare(run: Path) -> tuple[dict, pd.DataFrame]:
     rms = lambda col: float(np.sqrt(np.mean((w[col] - w["estimate"]) ** 2)))   # noqa: E731
     n = params.get("d_over_dx", "auto")
     n = round(params["cylinder_d"] / params["dx"]) if n in ("auto", 0) else n
-    row = {"run": run.name, "D/dx": n, "t_end [s]": float(s["t"].max()),
+    row = {"run": run.name, "D/dx": n, "cfl": params.get("cfl"),
+           "settle [s]": params.get("settle", 0.0), "t_end [s]": float(s["t"].max()),
            "pair peak [N/m]": fp, "pair peak at [s]": tp, "sampled peak [N/m]": fs,
            "sampled peak at [s]": ts, "estimate peak [N/m]": fe, "estimate peak at [s]": te,
            "RMS pair - estimate": rms("cylinder_fx"),
