@@ -434,19 +434,20 @@ PAPER_FIGURES = [
     ("Figs. 6-7", "particle positions and dimensionless velocities (eq. 56); 'the SPH "
      "formulation seems sufficiently accurate to describe main features ... even for big "
      "displacements'",
-     "snapshots.png (make run, D/dx = 8, session 8 to 4 s): matches - a long wave leaves the "
+     "snapshots.png (make run, D/dx = 8, settled 0.1 s before t = 0, to 4 s, session 17): "
+     "matches - a long wave leaves the "
      "plate and passes over the cylinder at 1.2-1.6 s, the speed largest below the crest and "
      "around the cylinder, no particle enters the cylinder (0 returned across its surface to "
-     "4 s, the closest 0.14 dx); does not match - the arrangement behind the cylinder is "
+     "4 s, the closest 0.18 dx); does not match - the arrangement behind the cylinder is "
      "disordered after the crest, which the paper's smooth fields do not show"),
     ("Figs. 8-9", "the pressure distribution over the cylinder for 5a and 5b; 'a lower accuracy "
      "... within areas close to the fluid boundaries'",
      "cylinder_pressure.png: matches - the hydrostatic distribution (largest at the bottom, "
      "theta = 270 deg) carries the wave's dynamic part; the buoyancy before the wave is within "
-     "0.7 % of rho g pi a^2 on average (-5.6 / +5.2 % at single rows at D/dx = 8); does not "
-     "match - the horizontal force of the sampled p(theta) drifts (to -22 N/m at D/dx = 8) "
-     "while the pair force, which the series reports, peaks at 8.1-11.0 N/m against the "
-     "long-wave inertia estimate 7.0 N/m (flume_force.md)"),
+     "+0.05 / +1.83 % of rho g pi a^2 at every row to 1 s (mean +0.69 %) at D/dx = 8; does not "
+     "match - the horizontal force of the sampled p(theta) drifts (to -23.9 N/m at D/dx = 8, "
+     "-9.1 at D/dx = 16 and 20) while the pair force, which the series reports, peaks at "
+     "7.66 N/m against the long-wave inertia estimate 7.04 N/m (flume_force.md)"),
 ]
 
 FIGURES = Study(
