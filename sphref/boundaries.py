@@ -125,6 +125,10 @@ class CylinderBoundary(VirtualPressure):
 
     def __init__(self, cyl: C.Cylinder, solver):
         self.cyl, self.sol = cyl, solver
+        # the still-water level of the hydrostatic part of the force (``report``): the top of
+        # the fluid as built (the lattice's top row lies dx/2 below the surface)
+        fluid = solver.scene.fluid
+        self.still_level = float(fluid.y.max()) + 0.5 * cyl.dx if fluid.n else cyl.yc
 
     @property
     def needs_mirror(self) -> bool:
@@ -162,14 +166,45 @@ class CylinderBoundary(VirtualPressure):
             hood.m, rho, p, u, v, r.start, r.index, hood.n_src, s.k, s.box, form, mu, s.c0,
             alpha, beta)
 
+    def hydrostatic_pair_force(self, hood, rho, u, v, cs: CylinderState):
+        """The pair force of the still-water pressure p_h = rho0 g (y_s - y) on the present
+        arrangement, and that pressure's exact force -oint p_h n ds = (0, rho0 g pi a^2).
+
+        The pair sum of eq. (51) is a surface integral of p only where the particles around
+        the surface are in order: on a disordered arrangement it is off by a part proportional
+        to the pressure itself (zeroth order), which under a hydrostatic head of a few kPa is
+        a few N/m in the flume, as large as half the wave's horizontal force
+        (docs/cylinder.md section 7).  The sum is linear in p at fixed densities, so the pair
+        force of p - p_h plus the exact force of p_h is the same sum with that part exact.
+        """
+        g = self.sol.scheme.gravity
+        if g == 0.0:
+            return np.zeros(2), np.zeros(2)
+        c, s, r = self.cyl, self.sol, hood.at_virtual
+        rho0, y_s = s.rho0, self.still_level
+        p_h, p_hk = rho0 * g * (y_s - hood.y), rho0 * g * (y_s - c.yk)
+        Fh, _ = C.pair_force_on_virtual(
+            c.xk, c.yk, cs.rho * c.V, cs.rho, p_hk, cs.u_visc, cs.v_visc, hood.x, hood.y,
+            hood.m, rho, p_h, u, v, r.start, r.index,
+            hood.n_src, s.k, s.box, 0, 0.0, s.c0, 0.0, 0.0)
+        return Fh, np.array([0.0, rho0 * g * np.pi * c.a * c.a])
+
     def report(self, hood, fluid, rho, p, u, v, cs: CylinderState) -> dict:
-        """p(theta) at the boundary points, the resultant and its pair-force cross-check."""
+        """p(theta) at the boundary points, the resultant and the force of the pairs.
+
+        ``f?_pairs``: the reaction of the pairs of eq. (51), what the fluid receives;
+        ``f?_force``: the same with its hydrostatic part exact (``hydrostatic_pair_force``),
+        the force on the cylinder that the series reports; ``f?``: the resultant of the
+        sampled p(theta) (viscous part from the pairs)."""
         c = self.cyl
         F = C.pressure_resultant(c, cs.p_surface)
         Fp, Fv = self.pair_force(hood, rho, p, u, v, cs)
+        Fh, Fh_exact = self.hydrostatic_pair_force(hood, rho, u, v, cs)
         gap = c.signed_distance(fluid.x, fluid.y)
         return {"theta": c.theta, "p": cs.p_surface, "fx": F[0] + Fv[0], "fy": F[1] + Fv[1],
                 "fx_pairs": Fp[0] + Fv[0], "fy_pairs": Fp[1] + Fv[1],
+                "fx_force": Fp[0] - Fh[0] + Fh_exact[0] + Fv[0],
+                "fy_force": Fp[1] - Fh[1] + Fh_exact[1] + Fv[1],
                 "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
 
 
@@ -288,8 +323,10 @@ class MonaghanKajtar2009(CylinderBoundary):
         F = C.pressure_resultant(c, cs.p_surface)
         fx, fy = self.extra_acceleration(hood, fluid.n)
         gap = c.signed_distance(fluid.x, fluid.y)
+        fx_pairs, fy_pairs = -np.sum(fluid.m * fx), -np.sum(fluid.m * fy)
         return {"theta": c.theta, "p": cs.p_surface, "fx": F[0], "fy": F[1],
-                "fx_pairs": -np.sum(fluid.m * fx), "fy_pairs": -np.sum(fluid.m * fy),
+                "fx_pairs": fx_pairs, "fy_pairs": fy_pairs,   # a force, not a pressure sum:
+                "fx_force": fx_pairs, "fy_force": fy_pairs,   # no hydrostatic part to take
                 "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
 
 

@@ -44,7 +44,9 @@ Choices the paper leaves open (docs/choices.md):
   accurate for a periodic integrand), theta counter-clockwise from +x; cross-check: the sum of
   the pair forces the fluid exerts on the virtual particles (or the reaction of the repulsive
   forces).  The series reports the pair force as ``cylinder_fx/fy`` (what the fluid exchanges with
-  the boundary; viscous part included) and the sampled resultant as ``cylinder_f?_sampled``.
+  the boundary; viscous part included) with its hydrostatic part exact (the pair sum of
+  p - rho0 g (y_s - y) plus (0, rho0 g pi a^2): ``boundaries.CylinderBoundary.report``), the pair
+  sum as it is as ``cylinder_f?_pairs`` and the sampled resultant as ``cylinder_f?_sampled``.
 """
 from __future__ import annotations
 

@@ -1,6 +1,8 @@
 """The cylinder's columns of a run's series: the force, its cross-check, p(theta) frames.
 
-The force on the cylinder is what the fluid exchanges with the boundary (the pair sum); the
+The force on the cylinder (``cylinder_fx/fy``) is what the fluid exchanges with the boundary,
+the pair sum of eq. (51), with its hydrostatic part exact (``CylinderBoundary.report``); the
+pair sum as the fluid receives it is ``cylinder_fx/fy_pairs``.  The
 resultant of the sampled p(theta) is kept beside it with their ratio, and a run warns once when
 the two differ in a component by more than SAMPLED_PAIRS_WARN of that component's largest
 value so far (a ratio of the vectors says nothing of a horizontal wave load under a buoyancy
@@ -33,14 +35,15 @@ class CylinderSeries:
     def columns(self, fluid, t: float, step: int) -> dict:
         sol = self.solver
         rep = sol.cylinder_report(fluid, t)
-        pairs = math.hypot(rep["fx_pairs"], rep["fy_pairs"])
+        pairs = math.hypot(rep["fx_force"], rep["fy_force"])
         ratio = math.hypot(rep["fx"], rep["fy"]) / max(pairs, 1e-300)
         self.check_force(rep, pairs, t)
         frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
                               "p": rep["p"]})
         self.frames.append(frame)
         self.all_frames.append(frame)
-        return {"cylinder_fx": rep["fx_pairs"], "cylinder_fy": rep["fy_pairs"],
+        return {"cylinder_fx": rep["fx_force"], "cylinder_fy": rep["fy_force"],
+                "cylinder_fx_pairs": rep["fx_pairs"], "cylinder_fy_pairs": rep["fy_pairs"],
                 "cylinder_fx_sampled": rep["fx"], "cylinder_fy_sampled": rep["fy"],
                 "cylinder_sampled_over_pairs": ratio,
                 "cylinder_gap_min_over_dx": rep["gap_min_over_dx"],
@@ -57,7 +60,7 @@ class CylinderSeries:
         c, sol = self.solver.cyl, self.solver
         scale = 1e-3 * sol.rho0 * math.pi * c.a * c.a * sol.scheme.body_magnitude
         for axis in ("x", "y"):
-            f_pairs, f_sampled = rep[f"f{axis}_pairs"], rep[f"f{axis}"]
+            f_pairs, f_sampled = rep[f"f{axis}_force"], rep[f"f{axis}"]
             peak = self.peak[axis] = max(self.peak[axis], abs(f_pairs))
             if self.warned or peak <= max(COMPONENT_MATTERS * pairs, scale):
                 continue
@@ -69,5 +72,6 @@ class CylinderSeries:
                               f"force on the cylinder by {apart / peak:.0%} of its largest value "
                               f"so far (more than {SAMPLED_PAIRS_WARN:.0%}): p(theta) is not "
                               f"consistent with the boundary's force at this resolution; "
-                              f"cylinder_fx/fy report the pair force", RuntimeWarning,
+                              f"cylinder_fx/fy report the pair force (hydrostatic part "
+                              f"exact)", RuntimeWarning,
                               stacklevel=4)

@@ -195,8 +195,8 @@ def plot_force_and_gauges(run_dir: Path) -> Path | None:
     row = 0
     if has_force:
         ax = axes[row][0]
-        ax.plot(s["t"], s["cylinder_fx"], label="F_x (pair force on the boundary)")
-        ax.plot(s["t"], s["cylinder_fy"], label="F_y (pair force)")
+        ax.plot(s["t"], s["cylinder_fx"], label="F_x (pair force, hydrostatic part exact)")
+        ax.plot(s["t"], s["cylinder_fy"], label="F_y (pair force, hydrostatic part exact)")
         ax.plot(s["t"], s["cylinder_fx_sampled"], ":", label="F_x = -oint p n_x ds (sampled p)")
         ax.plot(s["t"], s["cylinder_fy_sampled"], ":", label="F_y, sampled p")
         ax.set_ylabel("force [N/m]")

@@ -218,7 +218,8 @@ def _cylinder_force_error(rec: RunRecord, column: str) -> float:
 
 
 def cylinder_force_error(rec: RunRecord) -> float:
-    """The pair force (the series' ``cylinder_fx``: what the fluid receives) against the
+    """The pair force (the series' ``cylinder_fx``: what the fluid receives, its hydrostatic part
+    exact; the stream has none) against the
     reference, :func:`_cylinder_force_error`."""
     return _cylinder_force_error(rec, "cylinder_fx")
 

@@ -9,7 +9,7 @@ from oracle import gaussian_normalised_w, same_bits_with_threads
 
 from sphref import cylinder as C
 from sphref.boundaries import make_cylinder
-from sphref.eos import reference_pressure
+from sphref.eos import reference_pressure, tait_density
 from sphref.integrator import Solver
 from sphref.kernels import make_kernel
 from sphref.lattice import square_lattice
@@ -141,6 +141,45 @@ def test_pressure_resultant_of_uniform_and_hydrostatic_pressure():
     F = C.pressure_resultant(c, p)
     assert F[0] == pytest.approx(0.0, abs=1e-9)
     assert F[1] == pytest.approx(1000.0 * 9.81 * math.pi * (0.5 * D) ** 2, rel=1e-12)
+
+
+def resting_open_scene(g: float, jitter: float, seed=3):
+    """Fluid at rest in the still-water pressure rho0 g (y_s - y) on a jittered lattice around a
+    marrone2011 cylinder (balance pressure) at the origin; no walls."""
+    rng = np.random.default_rng(seed)
+    x, y = square_lattice((-0.3, 0.3), (-0.3, 0.3), DX)
+    keep = np.hypot(x, y) >= 0.5 * D + 0.5 * DX
+    x = x[keep] + jitter * DX * rng.standard_normal(keep.sum())
+    y = y[keep] + jitter * DX * rng.standard_normal(keep.sum())
+    c0, y_s = 10.0, float(y.max()) + 0.5 * DX
+    P0 = reference_pressure(c0, 1000.0, 7.0)
+    rho = tait_density(1000.0 * g * (y_s - y), 1000.0, P0, 7.0)
+    fluid = Fluid.new(x, y, rho, 1000.0 * DX * DX)
+    k = kernel()
+    c = make_cylinder("marrone2011", 0.0, 0.0, D, DX, k, pressure="balance")
+    s = {**SOLVER_DEFAULTS, "gravity": g, "dx": DX, "xsph_eps": 0.5}
+    sc = Scene("open", s, fluid, k, [], c0=c0, P0=P0, body_force=(0.0, -g), cylinder=c)
+    return sc, fluid, c
+
+
+def test_the_force_takes_the_hydrostatic_part_exactly_on_a_disordered_arrangement():
+    """The pair sum of eq. (51) is off by a part proportional to the pressure where the
+    particles around the surface are out of order (docs/cylinder.md section 7); the reported
+    force takes the still-water pressure's part exactly: with the fluid in that pressure
+    (p = rho0 g (y_s - y), the virtual particles in the normal momentum balance, at rest) it
+    is the buoyancy (0, rho0 g pi a^2) to round-off, on the jittered arrangement where the
+    pair sum itself is not; without gravity the two are the same numbers."""
+    g = 9.81
+    sc, fluid, c = resting_open_scene(g, jitter=0.1)
+    rep = Solver(sc).cylinder_report(fluid, 0.0)
+    buoyancy = 1000.0 * g * math.pi * c.a ** 2
+    # measured: the pair sum 2.9 % of the buoyancy sideways and 21 % short (the lattice cut)
+    assert abs(rep["fx_pairs"]) > 0.01 * buoyancy and abs(rep["fy_pairs"] / buoyancy - 1) > 0.1
+    assert rep["fx_force"] == pytest.approx(0.0, abs=1e-9 * buoyancy)
+    assert rep["fy_force"] == pytest.approx(buoyancy, rel=1e-9)
+    sc0, fluid0, _ = open_scene(method="marrone2011", pressure="balance")
+    rep0 = Solver(sc0).cylinder_report(fluid0, 0.0)
+    assert (rep0["fx_force"], rep0["fy_force"]) == (rep0["fx_pairs"], rep0["fy_pairs"])
 
 
 @pytest.mark.parametrize("method", ["eq31", "adami2012", "monaghan_kajtar2009"])
@@ -330,9 +369,10 @@ def test_the_channel_acts_on_the_cylinder_only_once_its_sound_has_returned():
 
 def test_settling_brings_the_flume_fill_into_balance_with_the_buoyancy():
     """Runner.settle (docs/choices.md, "Settling before t = 0"): the D/dx = 8 flume's fill as
-    built is at rest but out of the scheme's discrete balance, its pair force on the cylinder
-    5.6 % below the buoyancy rho g pi a^2; the damped steps before t = 0 bring it within 1 %
-    (measured 0.3 %), and the run starts from the settled state at t = 0, step 0."""
+    built is at rest but out of the scheme's discrete balance, its pair sum on the cylinder
+    (``cylinder_fy_pairs``, what the fluid receives) 5.6 % below the buoyancy rho g pi a^2; the
+    damped steps before t = 0 bring it within 1 % (measured 0.3 %), and the run starts from the
+    settled state at t = 0, step 0."""
     sc = build_scene("cylinder_flume", {"d_over_dx": 8, "t_end": 0.0})
     a, g = sc.cylinder.a, sc.params["gravity"]
     buoyancy = sc.params["rho0"] * g * math.pi * a ** 2
@@ -341,7 +381,7 @@ def test_settling_brings_the_flume_fill_into_balance_with_the_buoyancy():
     res = runner.run(progress=False)
     assert (res.t, res.step) == (0.0, 0)
     assert runner.settled["settle_steps"] > 100 and runner.settled["settle_s"] == 0.1
-    settled = res.series["cylinder_fy"].iloc[0] / buoyancy - 1.0
+    settled = res.series["cylinder_fy_pairs"].iloc[0] / buoyancy - 1.0
     assert as_built < -0.04
     assert abs(settled) < 0.01
     assert not np.array_equal(res.fluid.x, sc.fluid.x)     # the particles moved; their
