@@ -12,7 +12,7 @@ from ..gauges import GAUGES, highest_particle_gauge, volume_gauge
 from ..momentum import body_force
 from ..particles import Fluid
 from ..scene import AUTO, CYLINDER_FILLS, CYLINDER_METHODS, CYLINDER_PARAMS, CYLINDER_PRESSURES, \
-    Param, Scene, scene, settle_params
+    CYLINDER_SAMPLINGS, Param, Scene, scene, settle_params
 from ..walls import SLIPS, Wall
 from .common import resting_water, scene_kernel
 
@@ -37,9 +37,15 @@ from .common import resting_water, scene_kernel
     Param("cylinder_pressure", "balance", "-",
           "pressure of the virtual particles: balance (default here), adami or surface",
           choices=CYLINDER_PRESSURES),
+    Param("cylinder_sampling", "carried", "-",
+          "the surface pressure p(theta): carried (default here: the mls fit 2 dx into the "
+          "fluid, carried to the surface by the normal momentum balance; at D/dx = 16 and 20 "
+          "its horizontal force follows the pair force within 0.6-0.8 N/m, the fit at the "
+          "surface within 2.4-5.5, docs/cylinder.md section 7), mls or shepard",
+          choices=CYLINDER_SAMPLINGS),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d", "cylinder_pressure",
-                                                    "cylinder_fill")],
+                                                    "cylinder_fill", "cylinder_sampling")],
     Param("cylinder_fill", "packed", "-",
           "fluid near the cylinder at t = 0: packed (default here: the ring fill relaxed by "
           "particle shifting; measured 2.8x less spurious speed at the seam at D/dx = 8), "
@@ -78,7 +84,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     default A_m = 0.2 m/s (A_m / sqrt(g d) = 0.12) the long-wave elevation is d A_m / sqrt(g d)
     = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s,
     an inviscid fluid and the paper's method: eq. (31) (with Adami's pressure), eq. (53)
-    every ``reinit_every`` steps, no shifting, no settling.  Otherwise the fill settles for
+    every ``reinit_every`` steps, no shifting, no settling, p(theta) fitted at the surface.  Otherwise the fill settles for
     ``settle`` seconds before t = 0 with the plate at rest (``Runner.settle``, docs/choices.md).
     Series columns ``eta_<x>`` are the free-surface elevations at the gauges, read as
     ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
@@ -90,7 +96,7 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
         s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
              "density_filter": "reinit", "shifting": "none", "settle": 0.0}
         if s["cylinder"] != "none":
-            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami"}
+            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami", "cylinder_sampling": "mls"}
     piston = Piston(generator, A_m, eta, n, t_d)
     u_max = max(piston.max_speed(), A_m)
     size = f"depth={depth:g}, length={length:g}, " + \
