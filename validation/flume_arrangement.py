@@ -87,12 +87,12 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
     for name, d in df.groupby("run", sort=False):
         gap = lambda a, b: float((d[a] - d[b]).abs().max())   # noqa: E731
         out.append({"run": name, "D/dx": d["D/dx"].iloc[0], "snapshots": len(d),
-                    "max |arrangement F_x|": float(d["arrangement F_x"].abs().max()),
-                    "max |force F_x|": float(d["force F_x"].abs().max()),
-                    "max |force - carried|": gap("force F_x", "carried F_x"),
-                    "max |force - mls|": gap("force F_x", "mls F_x"),
-                    "max |pairs - carried|": gap("pairs F_x", "carried F_x"),
-                    "max |pairs - mls|": gap("pairs F_x", "mls F_x")})
+                    "max abs arrangement F_x": float(d["arrangement F_x"].abs().max()),
+                    "max abs force F_x": float(d["force F_x"].abs().max()),
+                    "max abs(force - carried)": gap("force F_x", "carried F_x"),
+                    "max abs(force - mls)": gap("force F_x", "mls F_x"),
+                    "max abs(pairs - carried)": gap("pairs F_x", "carried F_x"),
+                    "max abs(pairs - mls)": gap("pairs F_x", "mls F_x")})
     return pd.DataFrame(out)
 
 

@@ -1,6 +1,7 @@
 """``python -m validation.flume_force RUN_DIR [RUN_DIR ...]``: the flume's horizontal force on
-the cylinder, as the pair force and as the resultant of the sampled surface pressure, against
-an estimate independent of SPH; writes ``reports/validation/flume_force.md`` and ``.png``.
+the cylinder, as the pair force (with its hydrostatic part exact, and as the pair sum it is)
+and as the resultant of the sampled surface pressure, against an estimate independent of SPH;
+writes ``reports/validation/flume_force.md`` and ``.png``.
 
 The estimate: linear long-wave theory carries the plate's velocity unchanged along the basin,
 u(x, t) = v_plate(t - x / c), c = sqrt(g d) (the same theory as the ``wave`` study), and a small
@@ -44,28 +45,41 @@ def inertia_estimate(t, params: dict, Ca: float = 1.0, g: float = 9.81) -> np.nd
 
 
 def compare(run: Path) -> tuple[dict, pd.DataFrame]:
+    """One run's row.  ``force``: the series' ``cylinder_fx`` (the pair force with its
+    hydrostatic part exact, since session 18); ``pair sum``: ``cylinder_fx_pairs`` (in runs
+    from before it, ``cylinder_fx`` was the pair sum and the force is not there: blank)."""
     params = tomllib.loads((run / "scene.toml").read_text())["parameters"]
     s = pd.read_csv(run / "series.csv")
+    if "cylinder_fx_pairs" not in s:
+        s = s.assign(cylinder_fx_pairs=s["cylinder_fx"], cylinder_fx=np.nan)
     w = s[(s["t"] > WINDOW[0]) & (s["t"] <= WINDOW[1])].copy()
     w["estimate"] = inertia_estimate(w["t"], params)
 
     def peak(col):
-        i = int(np.argmax(w[col].to_numpy()))
+        if w[col].isna().all():
+            return math.nan, math.nan
+        i = int(np.nanargmax(w[col].to_numpy()))
         return float(w[col].iloc[i]), float(w["t"].iloc[i])
 
-    fp, tp = peak("cylinder_fx")
+    ff, tf = peak("cylinder_fx")
+    fp, tp = peak("cylinder_fx_pairs")
     fs, ts = peak("cylinder_fx_sampled")
     fe, te = peak("estimate")
     rms = lambda col: float(np.sqrt(np.mean((w[col] - w["estimate"]) ** 2)))   # noqa: E731
     n = params.get("d_over_dx", "auto")
     n = round(params["cylinder_d"] / params["dx"]) if n in ("auto", 0) else n
     row = {"run": run.name, "D/dx": n, "cfl": params.get("cfl"),
-           "settle [s]": params.get("settle", 0.0), "t_end [s]": float(s["t"].max()),
-           "pair peak [N/m]": fp, "pair peak at [s]": tp, "sampled peak [N/m]": fs,
+           "settle [s]": params.get("settle", 0.0),
+           "sampling": params.get("cylinder_sampling", "mls"), "t_end [s]": float(s["t"].max()),
+           "force peak [N/m]": ff, "force peak at [s]": tf,
+           "pair sum peak [N/m]": fp, "pair sum peak at [s]": tp, "sampled peak [N/m]": fs,
            "sampled peak at [s]": ts, "estimate peak [N/m]": fe, "estimate peak at [s]": te,
-           "RMS pair - estimate": rms("cylinder_fx"),
+           "RMS force - estimate": rms("cylinder_fx"),
+           "RMS pair sum - estimate": rms("cylinder_fx_pairs"),
            "RMS sampled - estimate": rms("cylinder_fx_sampled"),
-           "max |sampled - pair|": float((w["cylinder_fx_sampled"] - w["cylinder_fx"]).abs().max())}
+           "max abs(sampled - force)": float((w["cylinder_fx_sampled"] - w["cylinder_fx"]).abs().max()),
+           "max abs(sampled - pair sum)": float(
+               (w["cylinder_fx_sampled"] - w["cylinder_fx_pairs"]).abs().max())}
     return row, s.assign(estimate=inertia_estimate(s["t"], params))
 
 
@@ -86,11 +100,13 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     from sphref.plots import pyplot
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4), sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4), sharey=True)
     for name, (n, s) in series.items():
         axes[0].plot(s["t"], s["cylinder_fx"], label=f"D/dx = {n}")
-        axes[1].plot(s["t"], s["cylinder_fx_sampled"], label=f"D/dx = {n}")
-    for ax, what in zip(axes, ("pair force", "resultant of the sampled surface pressure")):
+        axes[1].plot(s["t"], s["cylinder_fx_pairs"], label=f"D/dx = {n}")
+        axes[2].plot(s["t"], s["cylinder_fx_sampled"], label=f"D/dx = {n}")
+    for ax, what in zip(axes, ("force (pair sum, hydrostatic part exact)", "pair sum as it is",
+                               "resultant of the sampled surface pressure")):
         first = next(iter(series.values()))[1]
         ax.plot(first["t"], first["estimate"], "k--", label="long-wave inertia estimate")
         ax.axvspan(*WINDOW, color="0.9", zorder=0)

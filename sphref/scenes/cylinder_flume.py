@@ -40,8 +40,9 @@ from .common import resting_water, scene_kernel
     Param("cylinder_sampling", "carried", "-",
           "the surface pressure p(theta): carried (default here: the mls fit 2 dx into the "
           "fluid, carried to the surface by the normal momentum balance; at D/dx = 16 and 20 "
-          "its horizontal force follows the pair force within 0.6-0.8 N/m, the fit at the "
-          "surface within 2.4-5.5, docs/cylinder.md section 7), mls or shepard",
+          "its horizontal force follows the force of the pairs within 0.6-0.8 N/m, the fit at "
+          "the surface parts from it by up to 2.7-4.0, docs/cylinder.md section 7), mls or "
+          "shepard",
           choices=CYLINDER_SAMPLINGS),
     *[p for p in CYLINDER_PARAMS if p.name not in ("cylinder", "cylinder_x", "cylinder_y",
                                                     "cylinder_d", "cylinder_pressure",
