@@ -443,11 +443,13 @@ PAPER_FIGURES = [
     ("Figs. 8-9", "the pressure distribution over the cylinder for 5a and 5b; 'a lower accuracy "
      "... within areas close to the fluid boundaries'",
      "cylinder_pressure.png: matches - the hydrostatic distribution (largest at the bottom, "
-     "theta = 270 deg) carries the wave's dynamic part; the buoyancy before the wave is within "
-     "+0.05 / +1.83 % of rho g pi a^2 at every row to 1 s (mean +0.69 %) at D/dx = 8; does not "
-     "match - the horizontal force of the sampled p(theta) drifts (to -23.9 N/m at D/dx = 8, "
-     "-9.1 at D/dx = 16 and 20) while the pair force, which the series reports, peaks at "
-     "7.66 N/m against the long-wave inertia estimate 7.04 N/m (flume_force.md)"),
+     "theta = 270 deg) carries the wave's dynamic part; at D/dx = 20 (make run-fine, session "
+     "18) the force before the wave is within +0.63 / +1.54 % of rho g pi a^2 at every row to "
+     "1 s and the carried p(theta)'s resultant follows the force within 0.62 N/m (its peak "
+     "5.1 N/m, the long-wave inertia estimate 7.0 N/m; flume_force.md); does not match - at "
+     "D/dx = 8 (make run) the force is not resolved: +1.8 / +6.5 % of the buoyancy before the "
+     "wave, a horizontal peak of 2.3 N/m where the pair sum reads 7.7 and the carried p(theta) "
+     "4.4 N/m (flume_arrangement.md)"),
 ]
 
 FIGURES = Study(
