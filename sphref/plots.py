@@ -190,19 +190,23 @@ def plot_force_and_gauges(run_dir: Path) -> Path | None:
     if not gauges and not has_force:
         return None
     plt = pyplot()
-    n = int(has_force) + int(bool(gauges))
-    fig, axes = plt.subplots(n, 1, figsize=(8, 3.2 * n), sharex=True, squeeze=False)
-    row = 0
+    n = 2 * int(has_force) + int(bool(gauges))   # F_x and F_y apart: the wave's load is a
+    fig, axes = plt.subplots(n, 1, figsize=(8, 2.8 * n), sharex=True, squeeze=False)
+    row = 0                                      # tenth of the buoyancy
     if has_force:
-        ax = axes[row][0]
-        ax.plot(s["t"], s["cylinder_fx"], label="F_x (pair force, hydrostatic part exact)")
-        ax.plot(s["t"], s["cylinder_fy"], label="F_y (pair force, hydrostatic part exact)")
-        ax.plot(s["t"], s["cylinder_fx_sampled"], ":", label="F_x = -oint p n_x ds (sampled p)")
-        ax.plot(s["t"], s["cylinder_fy_sampled"], ":", label="F_y, sampled p")
-        ax.set_ylabel("force [N/m]")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-        row += 1
+        for axis in ("x", "y"):
+            ax = axes[row][0]
+            ax.plot(s["t"], s[f"cylinder_f{axis}"], label=f"F_{axis} (pair force, hydrostatic "
+                    "part exact)")
+            if f"cylinder_f{axis}_pairs" in s:
+                ax.plot(s["t"], s[f"cylinder_f{axis}_pairs"], lw=0.8,
+                        label=f"F_{axis}, pair sum as it is")
+            ax.plot(s["t"], s[f"cylinder_f{axis}_sampled"], ":",
+                    label=f"F_{axis} = -oint p n_{axis} ds (sampled p)")
+            ax.set_ylabel(f"F_{axis} [N/m]")
+            ax.legend(fontsize=8)
+            ax.grid(alpha=0.3)
+            row += 1
     if gauges:
         ax = axes[row][0]
         for c in gauges:
