@@ -77,7 +77,8 @@ def compare(run: Path) -> tuple[dict, pd.DataFrame]:
            "RMS force - estimate": rms("cylinder_fx"),
            "RMS pair sum - estimate": rms("cylinder_fx_pairs"),
            "RMS sampled - estimate": rms("cylinder_fx_sampled"),
-           "max abs(sampled - force)": float((w["cylinder_fx_sampled"] - w["cylinder_fx"]).abs().max()),
+           "max abs(sampled - force)": float(
+               (w["cylinder_fx_sampled"] - w["cylinder_fx"]).abs().max()),
            "max abs(sampled - pair sum)": float(
                (w["cylinder_fx_sampled"] - w["cylinder_fx_pairs"]).abs().max())}
     return row, s.assign(estimate=inertia_estimate(s["t"], params))

@@ -1,5 +1,5 @@
-"""``python -m verification.column_relaxation [--settle S] [--free F] [--tau TAU] [NAME=VALUE ...]``:
-the resting column under damped relaxation, then released: does it come to rest?
+"""``python -m verification.column_relaxation [--settle S] [--free F] [--tau TAU] [NAME=VALUE
+...]``: the resting column under damped relaxation, then released: does it come to rest?
 
 The column of docs/cylinder.md section 6 (H = 0.45 m, width 0.5 m, dx = 0.01 m, the lattice
 jittered by 0.02 dx; NAME=VALUE overrides any ``hydrostatic_column`` setting, e.g.
@@ -83,7 +83,8 @@ def main(argv=None) -> int:
             overrides[name] = ast.literal_eval(value)
         except (ValueError, SyntaxError):
             overrides[name] = value
-    print("| t [s] | phase | max |v| [% sqrt(gH)] | RMS | E - E0 [J/m] | KE | PE - PE0 | IE - IE0 |")
+    print("| t [s] | phase | max speed [% sqrt(gH)] | RMS | E - E0 [J/m] | KE | PE - PE0 "
+          "| IE - IE0 |")
     print("|---|---|---|---|---|---|---|---|")
     for r in relax(args.settle, args.free, args.tau, overrides):
         print(f"| {r['t']:.2f} | {r['phase']} | {r['max %']:.3f} | {r['rms %']:.3f} | "
