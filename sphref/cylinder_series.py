@@ -16,10 +16,10 @@ import warnings
 import numpy as np
 import pandas as pd
 
-SAMPLED_PAIRS_WARN = 0.10  # warn once when a component of F_sampled - F_pairs exceeds this
-#                            part of that component's largest |F_pairs| so far ...
-COMPONENT_MATTERS = 0.02   # ... once that largest value is at least this part of |F_pairs|
-                           # (once |F_pairs| exceeds 1e-3 rho0 pi a^2 |b|)
+SAMPLED_PAIRS_WARN = 0.10  # warn once when a component of F_sampled - F exceeds this
+#                            part of that component's largest |F| so far ...
+COMPONENT_MATTERS = 0.02   # ... once that largest value is at least this part of |F|
+                           # (once |F| exceeds 1e-3 rho0 pi a^2 |b|)
 
 
 class CylinderSeries:
@@ -28,16 +28,16 @@ class CylinderSeries:
     def __init__(self, scene_name: str, solver):
         self.name, self.solver = scene_name, solver
         self.warned = False
-        self.peak = {"x": 0.0, "y": 0.0}   # largest |pair force| so far, per component
+        self.peak = {"x": 0.0, "y": 0.0}   # largest |force| so far, per component
         self.frames: list = []    # p(theta) frames not yet on disk
         self.all_frames: list = []  # every frame of this call (the result's cylinder_pressure)
 
     def columns(self, fluid, t: float, step: int) -> dict:
         sol = self.solver
         rep = sol.cylinder_report(fluid, t)
-        pairs = math.hypot(rep["fx_force"], rep["fy_force"])
-        ratio = math.hypot(rep["fx"], rep["fy"]) / max(pairs, 1e-300)
-        self.check_force(rep, pairs, t)
+        force = math.hypot(rep["fx_force"], rep["fy_force"])
+        ratio = math.hypot(rep["fx"], rep["fy"]) / max(force, 1e-300)   # sampled over force
+        self.check_force(rep, force, t)
         frame = pd.DataFrame({"t": t, "step": step, "theta_deg": np.degrees(rep["theta"]),
                               "p": rep["p"]})
         self.frames.append(frame)
@@ -54,17 +54,17 @@ class CylinderSeries:
         frames, self.frames = self.frames, []
         return frames
 
-    def check_force(self, rep: dict, pairs: float, t: float) -> None:
-        """Warn once when the sampled resultant and the pair force part, component by
-        component (see the module notes)."""
+    def check_force(self, rep: dict, force: float, t: float) -> None:
+        """Warn once when the sampled resultant and the force part, component by component
+        (see the module notes)."""
         c, sol = self.solver.cyl, self.solver
         scale = 1e-3 * sol.rho0 * math.pi * c.a * c.a * sol.scheme.body_magnitude
         for axis in ("x", "y"):
-            f_pairs, f_sampled = rep[f"f{axis}_force"], rep[f"f{axis}"]
-            peak = self.peak[axis] = max(self.peak[axis], abs(f_pairs))
-            if self.warned or peak <= max(COMPONENT_MATTERS * pairs, scale):
+            f_force, f_sampled = rep[f"f{axis}_force"], rep[f"f{axis}"]
+            peak = self.peak[axis] = max(self.peak[axis], abs(f_force))
+            if self.warned or peak <= max(COMPONENT_MATTERS * force, scale):
                 continue
-            apart = abs(f_sampled - f_pairs)
+            apart = abs(f_sampled - f_force)
             if apart > SAMPLED_PAIRS_WARN * peak:
                 self.warned = True
                 warnings.warn(f"{self.name}: at t = {t:.4g} s the {axis} component of the "

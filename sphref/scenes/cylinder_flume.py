@@ -85,8 +85,10 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
     default A_m = 0.2 m/s (A_m / sqrt(g d) = 0.12) the long-wave elevation is d A_m / sqrt(g d)
     = 3.5 cm.  ``preset = paper`` takes the paper's P0 = 1e3 Pa (c0 = 2.65 m/s), dt = 2e-4 s,
     an inviscid fluid and the paper's method: eq. (31) (with Adami's pressure), eq. (53)
-    every ``reinit_every`` steps, no shifting, no settling, p(theta) fitted at the surface.  Otherwise the fill settles for
-    ``settle`` seconds before t = 0 with the plate at rest (``Runner.settle``, docs/choices.md).
+    every ``reinit_every`` steps, no shifting, no settling, p(theta) fitted at the surface.
+    Otherwise the fill settles for ``settle`` seconds before t = 0 with the plate at rest
+    (``Runner.settle``, docs/choices.md) and p(theta) is sampled 2 dx into the fluid
+    (``cylinder_sampling = carried``, docs/cylinder.md section 7).
     Series columns ``eta_<x>`` are the free-surface elevations at the gauges, read as
     ``gauge_method`` says (``volume_gauge`` or ``highest_particle_gauge``).
     """
@@ -97,7 +99,8 @@ def cylinder_flume(*, depth, length, dx, d_over_dx, generator, A_m, eta, n, t_d,
         s = {**s, "sound_speed": "paper", "dt": 2.0e-4, "viscosity": "none",
              "density_filter": "reinit", "shifting": "none", "settle": 0.0}
         if s["cylinder"] != "none":
-            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami", "cylinder_sampling": "mls"}
+            s = {**s, "cylinder": "eq31", "cylinder_pressure": "adami",
+                 "cylinder_sampling": "mls"}
     piston = Piston(generator, A_m, eta, n, t_d)
     u_max = max(piston.max_speed(), A_m)
     size = f"depth={depth:g}, length={length:g}, " + \
