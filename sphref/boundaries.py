@@ -194,8 +194,9 @@ class CylinderBoundary(VirtualPressure):
 
         ``f?_pairs``: the reaction of the pairs of eq. (51), what the fluid receives;
         ``f?_force``: the same with its hydrostatic part exact (``hydrostatic_pair_force``),
-        the force on the cylinder that the series reports; ``f?``: the resultant of the
-        sampled p(theta) (viscous part from the pairs)."""
+        the force on the cylinder that the series reports; ``f?_still_water``: the pair sum of
+        the still-water pressure alone on this arrangement (exact: (0, rho0 g pi a^2));
+        ``f?``: the resultant of the sampled p(theta) (viscous part from the pairs)."""
         c = self.cyl
         F = C.pressure_resultant(c, cs.p_surface)
         Fp, Fv = self.pair_force(hood, rho, p, u, v, cs)
@@ -205,6 +206,7 @@ class CylinderBoundary(VirtualPressure):
                 "fx_pairs": Fp[0] + Fv[0], "fy_pairs": Fp[1] + Fv[1],
                 "fx_force": Fp[0] - Fh[0] + Fh_exact[0] + Fv[0],
                 "fy_force": Fp[1] - Fh[1] + Fh_exact[1] + Fv[1],
+                "fx_still_water": Fh[0], "fy_still_water": Fh[1],
                 "gap_min_over_dx": float(gap.min() / c.dx) if fluid.n else float("nan")}
 
 

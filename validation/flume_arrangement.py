@@ -26,7 +26,6 @@ import math
 import tomllib
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from sphref.integrator import Solver
@@ -52,9 +51,8 @@ def solvers(run: Path) -> tuple[dict, dict]:
 
 def read_run(run: Path, every: int = 1) -> pd.DataFrame:
     params, sol = solvers(run)
-    boundary = sol["mls"].boundary
-    c, g, rho0 = boundary.cyl, sol["mls"].scheme.gravity, sol["mls"].rho0
-    B = rho0 * g * math.pi * c.a ** 2
+    s = sol["mls"]
+    B = s.rho0 * s.scheme.gravity * math.pi * s.cyl.a ** 2
     index = pd.read_csv(run / "snapshots" / "index.csv")
     n = params.get("d_over_dx", "auto")
     n = round(params["cylinder_d"] / params["dx"]) if n in ("auto", 0) else n
@@ -63,14 +61,11 @@ def read_run(run: Path, every: int = 1) -> pd.DataFrame:
         z = read_snapshot(run / "snapshots" / f"{name}.npz")
         fluid = Fluid(x=z["x"], y=z["y"], u=z["u"], v=z["v"], rho=z["rho"], m=z["m"],
                       pid=z["pid"])
-        s = sol["mls"]
-        hood = s.neighbourhood(fluid, t)
-        _, rho, p, u, v, _, _, cs = s.sources.all(fluid, t, hood)
-        Fh, _ = boundary.hydrostatic_pair_force(hood, rho, u, v, cs)
-        mls = boundary.report(hood, fluid, rho, p, u, v, cs)
+        mls = sol["mls"].cylinder_report(fluid, t)
         carried = sol["carried"].cylinder_report(fluid.copy(), t)
         rows.append({"run": run.name, "D/dx": n, "t [s]": float(t),
-                     "arrangement F_x": Fh[0], "arrangement F_y/B - 1": Fh[1] / B - 1.0,
+                     "arrangement F_x": mls["fx_still_water"],
+                     "arrangement F_y/B - 1": mls["fy_still_water"] / B - 1.0,
                      "pairs F_x": mls["fx_pairs"], "force F_x": mls["fx_force"],
                      "carried F_x": carried["fx"], "mls F_x": mls["fx"],
                      "pairs F_y/B - 1": mls["fy_pairs"] / B - 1.0,
