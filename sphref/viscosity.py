@@ -78,9 +78,7 @@ def artificial_viscosity_monaghan1992(m_b, rho_a, rho_b, x_ab, y_ab, du, dv, wx,
 
     References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543-574.
     """
-    vx = du * x_ab + dv * y_ab
-    if vx >= 0.0:
-        return 0.0, 0.0
+    vx = min(du * x_ab + dv * y_ab, 0.0)   # the switch: zero for receding pairs
     mu_ab = h * vx / (r2 + ETA2 * h * h)
     pi_ab = (-alpha * c0 * mu_ab + beta * mu_ab * mu_ab) / (0.5 * (rho_a + rho_b))
     return -m_b * pi_ab * wx, -m_b * pi_ab * wy
