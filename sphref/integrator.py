@@ -51,35 +51,44 @@ from .xsph import xsph_term
 ROW_PAD = 8   # float64s (a 64-byte cache line) between the ends of two threads' scratch rows
 
 
-def scratch_rows(start: np.ndarray) -> np.ndarray:
-    """Three scratch rows per thread (numba's thread ids), as long as the longest row of the
-    neighbour list with row starts ``start``: where the pair passes put a row's separations
-    x_ab, y_ab and exponentials (:func:`row_pairs`).  The rows are padded to whole cache lines
-    and one more, so that no two threads ever write to the same cache line (false sharing)."""
+def scratch_rows(start: np.ndarray) -> tuple:
+    """Scratch rows per thread (numba's thread ids), as long as the longest row of the
+    neighbour list with row starts ``start``: where the pair passes put a row's pairs within
+    the support (:func:`row_pairs`), three float rows (separations x_ab, y_ab, exponentials)
+    and one row of source indices b.  The rows are padded to whole cache lines and one more, so
+    that no two threads ever write to the same cache line (false sharing)."""
     longest = int(np.max(np.diff(start))) if start.size > 1 else 0
     width = -(-longest // ROW_PAD) * ROW_PAD + ROW_PAD
-    return np.empty((numba.config.NUMBA_NUM_THREADS, 3, width))
+    threads = numba.config.NUMBA_NUM_THREADS
+    return np.empty((threads, 3, width)), np.empty((threads, width), dtype=np.int64)
 
 
 @njit(cache=True, inline="always")
-def row_pairs(k, xa, ya, x, y, index, n0, n1, box, row):
-    """For the row entries n0 <= n < n1 of particle a: row[0, j], row[1, j] = x_ab, y_ab
-    (j = n - n0; gathered once, read by every sum of the pass) and, for a Gaussian kernel ``k``,
-    row[2, j] = exp(-|x_ab|^2 / h^2), in a loop without gathers or branches that runs four at a
-    time (``kernels.exp_minus``; for the other kernels row[2] keeps q^2 and is not read).
-    Entries in the list's skin, beyond the support, get their exponential at q = R and are
-    never read."""
+def row_pairs(k, xa, ya, x, y, index, n0, n1, box, scratch):
+    """The pairs (a, b) of the row entries n0 <= n < n1 of particle a that lie within the
+    kernel's support, in the order of the list: their count J and, for j < J, row[0, j],
+    row[1, j] = x_ab, y_ab (gathered once, read by every sum of the pass), b_j = the source
+    index and, for a Gaussian kernel ``k``, row[2, j] = exp(-|x_ab|^2 / h^2), in a loop without
+    gathers or branches that runs four at a time (``kernels.exp_minus``; for the other kernels
+    row[2] keeps q^2 and is not read).  The entries in the list's skin, beyond the support,
+    are left out without a branch (the next entry overwrites them): every sum skips them as
+    exact zeros, so no pair loop tests for them.  ``scratch`` = (rows, ids) of this thread."""
+    row, bs = scratch
     xs, ys, e = row[0], row[1], row[2]
-    for j in range(n1 - n0):
-        b = index[n0 + j]
+    j = 0
+    for n in range(n0, n1):
+        b = index[n]
         x_ab, y_ab = separation(xa, ya, x[b], y[b], box)
+        r2 = x_ab * x_ab + y_ab * y_ab
         xs[j] = x_ab
         ys[j] = y_ab
-        e[j] = min((x_ab * x_ab + y_ab * y_ab) * k.inv_h2, k.R * k.R)
+        e[j] = min(r2 * k.inv_h2, k.R * k.R)
+        bs[j] = b
+        j += r2 <= k.support2
     if is_gaussian(k):
-        for j in range(n1 - n0):
-            e[j] = exp_of_q2(k, e[j])
-    return xs, ys, e
+        for i in range(j):
+            e[i] = exp_of_q2(k, e[i])
+    return xs, ys, e, bs, j
 
 
 @njit(cache=True, parallel=True)
@@ -91,7 +100,7 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
     Eq. (52) sums over every source; the gradient over fluid and ghosts (b < ``n_src``).
     ``V`` = m / rho of every source.  A term that is off is passed as ``None`` (see
     :func:`rates_pass`): ``eps = None`` leaves G = v (no XSPH sum), ``n_src = None`` computes no
-    gradient.  ``rows``: three scratch rows per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
+    gradient.  ``rows``: the scratch rows per thread (:func:`scratch_rows`).  Returns Gu, Gv, gx,
     gy (gx, gy empty without the gradient).
     """
     Gu = np.empty(nf)
@@ -103,15 +112,14 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
         xa, ya, ua, va, rho_a = x[a], y[a], u[a], v[a], rho[a]
         su = sv = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        n0, n1 = start[a], start[a + 1]
-        xs, ys, e = row_pairs(k, xa, ya, x, y, index, n0, n1, box, rows[numba.get_thread_id()])
-        for n in range(n0, n1):
-            b = index[n]
-            x_ab, y_ab = xs[n - n0], ys[n - n0]                  # x_ab = x_a - x_b
+        tid = numba.get_thread_id()
+        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box,
+                                     (rows[0][tid], rows[1][tid]))
+        for j in range(J):                 # the pairs within the support
+            b = bs[j]
+            x_ab, y_ab = xs[j], ys[j]                            # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
-            if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
-                continue
-            w, f = kernel_wf_at(k, r2, e[n - n0])
+            w, f = kernel_wf_at(k, r2, e[j])
             if eps is not None:
                 du, dv = xsph_term(m[a], rho_a, rho[b], ua, va, u[b], v[b], w)   # Eq. (52)
                 su += du
@@ -143,7 +151,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
     """The second gather pass of a stage: M_a of eq. (50) and F_a of eq. (51), term by term.
 
     ``V`` holds m_b / rho_b and ``p_rho2`` p_b / rho_b^2 of every source; ``Gu, Gv`` the
-    corrected velocities of eq. (50); ``rows`` three scratch rows per thread (:func:`scratch_rows`).
+    corrected velocities of eq. (50); ``rows`` the scratch rows per thread (:func:`scratch_rows`).
     The optional terms are passed as ``None`` when off: numba then compiles the pass without
     them (a test ``term is None`` on an argument is resolved when the pass is compiled, so an
     absent term costs nothing at the pairs, not even a branch):
@@ -177,15 +185,14 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        n0, n1 = start[a], start[a + 1]
-        xs, ys, e = row_pairs(k, xa, ya, x, y, index, n0, n1, box, rows[numba.get_thread_id()])
-        for n in range(n0, n1):
-            b = index[n]
-            x_ab, y_ab = xs[n - n0], ys[n - n0]                  # x_ab = x_a - x_b
+        tid = numba.get_thread_id()
+        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box,
+                                     (rows[0][tid], rows[1][tid]))
+        for j in range(J):                 # the pairs within the support
+            b = bs[j]
+            x_ab, y_ab = xs[j], ys[j]                            # x_ab = x_a - x_b
             r2 = x_ab * x_ab + y_ab * y_ab
-            if r2 > k.support2:  # in the list's skin, beyond the support: every term is 0
-                continue
-            w, f = kernel_wf_at(k, r2, e[n - n0])
+            w, f = kernel_wf_at(k, r2, e[j])
             wx, wy = f * x_ab, f * y_ab                             # grad_a W_ab, eq. (23)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)    # Eq. (50)
             if gradient is None:
@@ -215,13 +222,11 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
                                          gy_a + gy[b], wx, wy)
         if shifting is not None and shifting[a]:   # a row of its own: few particles shift
             c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
-            for n in range(n0, n1):
-                b = index[n]
-                x_ab, y_ab = xs[n - n0], ys[n - n0]
+            for j in range(J):
+                b = bs[j]
+                x_ab, y_ab = xs[j], ys[j]
                 r2 = x_ab * x_ab + y_ab * y_ab
-                if r2 > k.support2:
-                    continue
-                w, f = kernel_wf_at(k, r2, e[n - n0])
+                w, f = kernel_wf_at(k, r2, e[j])
                 t = shifting_terms(V[b], w, f * x_ab, f * y_ab, u[b] - ua, v[b] - va,
                                    rho[b] - rho_a)
                 c += t[0]
