@@ -12,7 +12,8 @@ then makes two gather passes over it:
    gradients where the scene has them.
 
 Each pass evaluates the kernel once per pair and adds the named pair terms of the modules that
-hold them.  A particle's row of separations is gathered first and, for the Gaussians, its row of
+hold them.  A particle's row of separations is gathered first, only its pairs within the
+support kept (the list's skin dropped without a branch), and, for the Gaussians, its row of
 exponentials computed from it in a loop of its own, which the compiler vectorises
 (:func:`row_pairs`); the sums over the row then read x_ab and W, F from them
 (``kernel_wf_at``).  Only what the scene needs is computed: no

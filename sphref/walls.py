@@ -96,10 +96,16 @@ def place_ghosts(g: Ghosts, fluid: Fluid, walls, t: float) -> Ghosts:
 
 
 def chain_groups(chain: np.ndarray) -> tuple:
-    """The ghosts of each distinct wall chain, found once per ghost set (not per stage)."""
-    return tuple((int(first), int(second),
-                  np.nonzero((chain[:, 0] == first) & (chain[:, 1] == second))[0])
-                 for first, second in np.unique(chain, axis=0))
+    """The ghosts of each distinct wall chain (first, second), in the order of the chains,
+    found once per ghost set (not per stage).  A chain is one integer key, so that the
+    distinct ones come from a sort of integers (np.unique over rows sorts them as bytes,
+    20 times slower)."""
+    if chain.size == 0:
+        return ()
+    base = int(chain.max()) + 2                   # wall indices run from -1 (none) to base - 2
+    key = (chain[:, 0] + 1) * base + (chain[:, 1] + 1)
+    return tuple((int(c // base) - 1, int(c % base) - 1, np.nonzero(key == c)[0])
+                 for c in np.unique(key))
 
 
 def make_ghosts(fluid: Fluid, walls, t: float, support: float) -> Ghosts:
