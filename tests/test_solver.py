@@ -244,3 +244,35 @@ def test_a_setting_added_later_keeps_the_identity_of_stored_runs():
     p = {"dx": 0.01, "cfl": 0.25}
     assert io.params_hash({**p, "kernel_eval": "exact"}) == io.params_hash(p)
     assert io.params_hash({**p, "kernel_eval": "table"}) != io.params_hash(p)
+
+
+def test_row_pairs_keeps_the_pairs_within_the_support_in_the_order_of_the_list():
+    """The pair passes read a row of the list with its skin dropped: the entries within the
+    support, in the list's order, with x_ab and exp(-r^2/h^2); nothing beyond the support."""
+    from sphref.integrator import row_pairs, scratch_rows
+    from sphref.kernels import make_kernel
+    from sphref.neighbours import find_neighbours
+    rng = np.random.default_rng(3)
+    x, y = rng.random(400), rng.random(400)
+    k = make_kernel("gaussian", 0.05, 3.0)
+    box = periodic_box((0.0, 1.0), None)
+    nb = find_neighbours(x, y, k.support + 0.5 * k.h, box)        # a wide skin
+    rows, ids = scratch_rows(nb.start)
+    skipped = 0
+    for a in range(x.size):
+        n0, n1 = nb.start[a], nb.start[a + 1]
+        xs, ys, e, bs, J = row_pairs(k, x[a], y[a], x, y, nb.index, n0, n1, box,
+                                     (rows[0], ids[0]))
+        b = nb.index[n0:n1]
+        dx = x[a] - x[b]
+        dx -= np.round(dx)                                          # periodic in x
+        dy = y[a] - y[b]
+        inside = dx * dx + dy * dy <= k.support2
+        skipped += int(np.count_nonzero(~inside))
+        assert J == np.count_nonzero(inside)
+        assert np.array_equal(bs[:J], b[inside])
+        assert np.allclose(xs[:J], dx[inside], rtol=0, atol=1e-15)
+        assert np.allclose(ys[:J], dy[inside], rtol=0, atol=1e-15)
+        q2 = (dx[inside] ** 2 + dy[inside] ** 2) / k.h ** 2
+        assert np.allclose(e[:J], np.exp(-q2), rtol=1e-14, atol=0)   # exp_minus: within 1 ulp
+    assert skipped > 0                     # the skin held entries to drop
