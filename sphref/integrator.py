@@ -73,8 +73,10 @@ def row_pairs(k, xa, ya, x, y, index, n0, n1, box, scratch):
     gathers or branches that runs four at a time (``kernels.exp_minus``; for the other kernels
     row[2] keeps q^2 and is not read).  The entries in the list's skin, beyond the support,
     are left out without a branch (the next entry overwrites them): every sum skips them as
-    exact zeros, so no pair loop tests for them.  ``scratch`` = (rows, ids) of this thread."""
-    row, bs = scratch
+    exact zeros, so no pair loop tests for them.  ``scratch``: :func:`scratch_rows`, of which
+    the calling thread writes its own rows."""
+    tid = numba.get_thread_id()
+    row, bs = scratch[0][tid], scratch[1][tid]
     xs, ys, e = row[0], row[1], row[2]
     j = 0
     for n in range(n0, n1):
@@ -90,6 +92,16 @@ def row_pairs(k, xa, ya, x, y, index, n0, n1, box, scratch):
         for i in range(j):
             e[i] = exp_of_q2(k, e[i])
     return xs, ys, e, bs, j
+
+
+@njit(cache=True, inline="always")
+def pair_at(k, xs, ys, e, j):
+    """The pair j of a row of :func:`row_pairs`: x_ab, y_ab, r^2 = |x_ab|^2 and the kernel's
+    W, F there (``kernel_wf_at``; grad_a W_ab = F x_ab, eq. 23)."""
+    x_ab, y_ab = xs[j], ys[j]
+    r2 = x_ab * x_ab + y_ab * y_ab
+    w, f = kernel_wf_at(k, r2, e[j])
+    return x_ab, y_ab, r2, w, f
 
 
 @njit(cache=True, parallel=True)
@@ -113,14 +125,10 @@ def velocity_pass(nf, x, y, m, rho, V, u, v, start, index, k, box, rows, eps, n_
         xa, ya, ua, va, rho_a = x[a], y[a], u[a], v[a], rho[a]
         su = sv = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        tid = numba.get_thread_id()
-        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box,
-                                     (rows[0][tid], rows[1][tid]))
+        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box, rows)
         for j in range(J):                 # the pairs within the support
             b = bs[j]
-            x_ab, y_ab = xs[j], ys[j]                            # x_ab = x_a - x_b
-            r2 = x_ab * x_ab + y_ab * y_ab
-            w, f = kernel_wf_at(k, r2, e[j])
+            x_ab, y_ab, r2, w, f = pair_at(k, xs, ys, e, j)       # x_ab = x_a - x_b
             if eps is not None:
                 du, dv = xsph_term(m[a], rho_a, rho[b], ua, va, u[b], v[b], w)   # Eq. (52)
                 su += du
@@ -186,14 +194,10 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             gx_a, gy_a = gx[a], gy[a]
         sm = fx = fy = sd = 0.0
         L11 = L12 = L21 = L22 = sx = sy = 0.0
-        tid = numba.get_thread_id()
-        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box,
-                                     (rows[0][tid], rows[1][tid]))
+        xs, ys, e, bs, J = row_pairs(k, xa, ya, x, y, index, start[a], start[a + 1], box, rows)
         for j in range(J):                 # the pairs within the support
             b = bs[j]
-            x_ab, y_ab = xs[j], ys[j]                            # x_ab = x_a - x_b
-            r2 = x_ab * x_ab + y_ab * y_ab
-            w, f = kernel_wf_at(k, r2, e[j])
+            x_ab, y_ab, r2, w, f = pair_at(k, xs, ys, e, j)       # x_ab = x_a - x_b
             wx, wy = f * x_ab, f * y_ab                             # grad_a W_ab, eq. (23)
             sm += continuity_term(m[b], Gu[a], Gv[a], Gu[b], Gv[b], wx, wy)    # Eq. (50)
             if gradient is None:
@@ -225,9 +229,7 @@ def rates_pass(nf, x, y, m, rho, V, p_rho2, Gu, Gv, u, v, start, index, k, box, 
             c = cx = cy = ux = uy = vx = vy = rx = ry = 0.0
             for j in range(J):
                 b = bs[j]
-                x_ab, y_ab = xs[j], ys[j]
-                r2 = x_ab * x_ab + y_ab * y_ab
-                w, f = kernel_wf_at(k, r2, e[j])
+                x_ab, y_ab, r2, w, f = pair_at(k, xs, ys, e, j)
                 t = shifting_terms(V[b], w, f * x_ab, f * y_ab, u[b] - ua, v[b] - va,
                                    rho[b] - rho_a)
                 c += t[0]

@@ -257,12 +257,11 @@ def test_row_pairs_keeps_the_pairs_within_the_support_in_the_order_of_the_list()
     k = make_kernel("gaussian", 0.05, 3.0)
     box = periodic_box((0.0, 1.0), None)
     nb = find_neighbours(x, y, k.support + 0.5 * k.h, box)        # a wide skin
-    rows, ids = scratch_rows(nb.start)
+    scratch = scratch_rows(nb.start)
     skipped = 0
     for a in range(x.size):
         n0, n1 = nb.start[a], nb.start[a + 1]
-        xs, ys, e, bs, J = row_pairs(k, x[a], y[a], x, y, nb.index, n0, n1, box,
-                                     (rows[0], ids[0]))
+        xs, ys, e, bs, J = row_pairs(k, x[a], y[a], x, y, nb.index, n0, n1, box, scratch)
         b = nb.index[n0:n1]
         dx = x[a] - x[b]
         dx -= np.round(dx)                                          # periodic in x
