@@ -72,9 +72,9 @@ def row_pairs(k, xa, ya, x, y, index, n0, n1, box, scratch):
     index and, for a Gaussian kernel ``k``, row[2, j] = exp(-|x_ab|^2 / h^2), in a loop without
     gathers or branches that runs four at a time (``kernels.exp_minus``; for the other kernels
     row[2] keeps q^2 and is not read).  The entries in the list's skin, beyond the support,
-    are left out without a branch (the next entry overwrites them): every sum skips them as
-    exact zeros, so no pair loop tests for them.  ``scratch``: :func:`scratch_rows`, of which
-    the calling thread writes its own rows."""
+    where every pair term is zero, are left out without a branch (the next entry overwrites
+    them), so no pair loop tests for them.  ``scratch``: :func:`scratch_rows`, of which the
+    calling thread writes its own rows."""
     tid = numba.get_thread_id()
     row, bs = scratch[0][tid], scratch[1][tid]
     xs, ys, e = row[0], row[1], row[2]

@@ -98,8 +98,8 @@ def place_ghosts(g: Ghosts, fluid: Fluid, walls, t: float) -> Ghosts:
 def chain_groups(chain: np.ndarray) -> tuple:
     """The ghosts of each distinct wall chain (first, second), in the order of the chains,
     found once per ghost set (not per stage).  A chain is one integer key, so that the
-    distinct ones come from a sort of integers (np.unique over rows sorts them as bytes,
-    20 times slower)."""
+    distinct ones come from a sort of integers (np.unique over rows sorts them as bytes: the
+    grouping took 2.6 ms instead of 0.2 for the D/dx = 20 flume's ghosts)."""
     if chain.size == 0:
         return ()
     base = int(chain.max()) + 2                   # wall indices run from -1 (none) to base - 2
