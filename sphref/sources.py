@@ -63,6 +63,7 @@ class Sources:
         m = cat([hood.m[:hood.n_src], cs.rho * self.cyl.V])
         u_all, v_all = cat([u, cs.u]), cat([v, cs.v])
         if cs.u_visc is cs.u and cs.v_visc is cs.v:   # free slip: the viscous term's are these
-            return m, cat([rho, cs.rho]), cat([p, cs.p]), u_all, v_all, u_all, v_all, cs
-        return (m, cat([rho, cs.rho]), cat([p, cs.p]), u_all, v_all,
-                cat([u, cs.u_visc]), cat([v, cs.v_visc]), cs)
+            u_visc, v_visc = u_all, v_all
+        else:
+            u_visc, v_visc = cat([u, cs.u_visc]), cat([v, cs.v_visc])
+        return m, cat([rho, cs.rho]), cat([p, cs.p]), u_all, v_all, u_visc, v_visc, cs
