@@ -291,10 +291,12 @@ class Solver:
             shift(new, r1.shift_grads, shifting.a, self.k.h if new.h is None else new.h, dt,
                   near, r1.surface)
         self.wrap(new, t + dt)
-        if self.refinement is not None and self.refinement.apart:
-            adapted = self.refinement.adapt(fluid, new)     # split and remove at the buffers
+        if self.refinement is not None and self.refinement.apart and \
+                self.lists.stale(self.hood, new, t + dt):     # the list is rebuilt next: the
+            h = self.hood                                      # buffers follow the fluid
+            adapted = self.refinement.adapt(h.x_ref, h.y_ref, new)
             if adapted is not new:
-                self.hood = None                             # other particles: a new list
+                self.hood = None                               # other particles: a new list
             return adapted
         return new
 

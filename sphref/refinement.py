@@ -51,7 +51,7 @@ import numpy as np
 from numba import njit, prange
 
 from .kernels import kernel_w
-from .neighbours import Neighbours, separation, separation_array
+from .neighbours import Neighbours, separation
 from .particles import Fluid
 from .scene import Param
 
@@ -102,19 +102,21 @@ class Refinement:
     def is_fine(self, fluid: Fluid) -> np.ndarray:
         return fluid.h < 0.5 * (1.0 + 1.0 / self.ratio) * self.h
 
-    def adapt(self, before: Fluid, after: Fluid) -> Fluid:
-        """``after`` (one step on from ``before``, the same particles in the same order) with
-        the buffers kept up as the fluid moves (``apr``): each coarse particle that entered
-        the fine zone (:meth:`in_zone`) in the step is split (:func:`split`; it stays, passive
-        once inside the region), each fine particle that left the zone widened by half a
-        coarse spacing is removed (the daughters of a particle that has just entered the zone
-        lie up to a quarter spacing outside it, r = 2).  The coarse
+    def adapt(self, x0: np.ndarray, y0: np.ndarray, after: Fluid) -> Fluid:
+        """``after`` with the buffers kept up as the fluid has moved since it stood at
+        (``x0``, ``y0``) (the same particles in the same order; the solver calls it when the
+        neighbour list is rebuilt, with the positions the list was built from, so a particle
+        has moved at most half the list's skin beyond them, ``sphref.neighbourhood``): each
+        coarse particle that entered the fine zone (:meth:`in_zone`) is split (:func:`split`;
+        it stays, passive once inside the region), each fine particle that left the zone
+        widened by half a coarse spacing is removed (the daughters of a particle that has just
+        entered the zone lie up to a quarter spacing outside it, r = 2).  The coarse
         particles are never removed (inside the region they are passive, ready to take over
         when the fluid leaves it); the active mass changes only as particles cross the
         region's edge, a coarse particle's and its r^2 daughters' at nearly the same time.
         ``after`` itself where nothing entered or left."""
         fine = self.is_fine(after)
-        enter = ~fine & self.in_zone(after.x, after.y) & ~self.in_zone(before.x, before.y)
+        enter = ~fine & self.in_zone(after.x, after.y) & ~self.in_zone(x0, y0)
         leave = fine & ~self.in_zone(after.x, after.y, 0.5 * self.dx)
         if not enter.any() and not leave.any():
             return after
@@ -160,12 +162,45 @@ def split_sizes(nb: Neighbours, hs: np.ndarray, x: np.ndarray, y: np.ndarray, bo
     (hs[a] = hs[b]) within each query's ``reach`` (its own support and the list's skin), the
     list of ``apr``, in which no sum mixes the sizes and a fine particle's row is as short as
     in a fine run; and the pairs of two sizes, from which the passive particles are
-    interpolated (:func:`interpolate_passive`)."""
-    a, b = row_queries(nb), nb.index
-    x_ab, y_ab = separation_array(x[a], y[a], x[b], y[b], box)
-    same = hs[a] == hs[b]
-    near = x_ab * x_ab + y_ab * y_ab <= reach[a] * reach[a]
-    return cut_rows(nb, a, same & near), cut_rows(nb, a, ~same)
+    interpolated (:func:`interpolate_passive`).  Each row keeps its order."""
+    same_start, same, cross_start, cross = _split_rows(nb.start, nb.index, hs, x, y,
+                                                       box.for_pairs(), reach)
+    return Neighbours(same_start, same, nb.cells), Neighbours(cross_start, cross, nb.cells)
+
+
+@njit(cache=True, parallel=True)
+def _split_rows(start, index, hs, x, y, box, reach):
+    """The rows of :func:`split_sizes`: counted row by row, then filled in their order."""
+    nq = start.size - 1
+    n_same, n_cross = np.zeros(nq, np.int64), np.zeros(nq, np.int64)
+    for a in prange(nq):
+        r2 = reach[a] * reach[a]
+        for q in range(start[a], start[a + 1]):
+            b = index[q]
+            if hs[b] != hs[a]:
+                n_cross[a] += 1
+                continue
+            x_ab, y_ab = separation(x[a], y[a], x[b], y[b], box)
+            if x_ab * x_ab + y_ab * y_ab <= r2:
+                n_same[a] += 1
+    same_start, cross_start = np.zeros(nq + 1, start.dtype), np.zeros(nq + 1, start.dtype)
+    same_start[1:], cross_start[1:] = np.cumsum(n_same), np.cumsum(n_cross)
+    same = np.empty(same_start[nq], index.dtype)
+    cross = np.empty(cross_start[nq], index.dtype)
+    for a in prange(nq):
+        r2 = reach[a] * reach[a]
+        i, j = same_start[a], cross_start[a]
+        for q in range(start[a], start[a + 1]):
+            b = index[q]
+            if hs[b] != hs[a]:
+                cross[j] = b
+                j += 1
+                continue
+            x_ab, y_ab = separation(x[a], y[a], x[b], y[b], box)
+            if x_ab * x_ab + y_ab * y_ab <= r2:
+                same[i] = b
+                i += 1
+    return same_start, same, cross_start, cross
 
 
 def of_size(nb: Neighbours, hs: np.ndarray, h: float) -> Neighbours:

@@ -186,7 +186,7 @@ def test_adapt_splits_the_coarse_particles_that_enter_the_zone_and_removes_the_f
     _, _, g, ref = apr_fill()
     moved = g.copy()
     moved.x = moved.x + 1.2 * DX
-    out = ref.adapt(g, moved)
+    out = ref.adapt(g.x, g.y, moved)
     fine_before = g.h < H
     entered = ~fine_before & ref.in_zone(moved.x, moved.y) & ~ref.in_zone(g.x, g.y)
     left = fine_before & ~ref.in_zone(moved.x, moved.y, DX / 2)
@@ -203,7 +203,7 @@ def test_adapt_splits_the_coarse_particles_that_enter_the_zone_and_removes_the_f
     kept = np.isin(g.pid, out.pid)
     assert np.array_equal(kept, ~left)
     assert ref.in_zone(out.x[new], out.y[new], DX / 2).all()
-    assert ref.adapt(g, g) is g                              # nothing moved: nothing changes
+    assert ref.adapt(g.x, g.y, g) is g                              # nothing moved: nothing changes
 
 
 def test_the_apr_lists_keep_the_pairs_of_one_size_within_their_reach_and_of_two_sizes():
