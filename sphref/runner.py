@@ -25,7 +25,7 @@ from .scenes import build_scene, declared_params
 from .timestep import TimeStep
 
 
-PARALLEL_FROM = 20_000  # fluid particles from which the automatic thread count uses all cores
+PARALLEL_FROM = 500  # fluid particles from which the automatic thread count uses all cores
 MIN_PARTICLES = 10      # fewer fluid particles than this is not a scene
 
 

@@ -200,8 +200,8 @@ SOLVER_PARAMS = (
     Param("density_band", 0.2, "-", "the run stops when |rho/rho0 - 1| exceeds this", 1e-4, 1.0),
     Param("reorder_every", 50, "steps", "re-sort particles by cell for memory locality; 0 = never",
           0, 100000),
-    Param("threads", AUTO, "-", "numba threads; auto: one below 20 000 fluid particles "
-          "(a parallel region costs more than it saves there), all cores above", 0, 1024,
+    Param("threads", AUTO, "-", "numba threads; auto: one below 500 fluid particles "
+          "(a parallel region costs about what it saves there), all cores above", 0, 1024,
           auto=int),
     Param("output_dt", 0.1, "s", "interval of snapshots (npz, VTK) and checkpoints", 1e-6, 1e6),
     Param("series_dt", 0.005, "s", "interval of rows in series.csv", 1e-7, 1e6),
