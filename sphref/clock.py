@@ -24,6 +24,8 @@ class Clock:
     hood_t: float | None = None          # where the kept neighbour list was built, if any
     hood_x: np.ndarray | None = None
     hood_y: np.ndarray | None = None
+    adapt_x: np.ndarray | None = None    # a refined region's buffers last updated from here
+    adapt_y: np.ndarray | None = None    # (Solver.adapt_ref)
     end_t: float | None = None  # the run landed on end_t by a shortened step from this state
     settled: bool = False       # the settling before t = 0 is done (Runner.settle) ...
     settle_steps: int = 0       # ... in this many damped steps,

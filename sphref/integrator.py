@@ -14,6 +14,7 @@ and their state is set at every stage before the two passes.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -146,6 +147,8 @@ class Solver:
         self.sources = Sources(sch, self.walls, self.cyl, self.boundary)
         self.stage = Stage(sch, self.k, self.box, self.cyl, self.boundary, self.sources)
         self.cylinder_reflections = 0      # particles returned across the cylinder's surface
+        self.adapt_ref = None   # refine_coupling = apr: the fluid's positions at the buffers'
+        #                         last update (Refinement.adapt), None before the first step
 
     # -- neighbours (sphref.neighbourhood) ---------------------------------------------------
     def neighbourhood(self, fluid: Fluid, t: float) -> Neighbourhood:
@@ -157,11 +160,11 @@ class Solver:
     def mutable_state(self) -> tuple:
         """What a step changes in the solver itself: the kept list and the counters."""
         return (self.hood, self.reflections, self.wall_reflections, self.lists.rebuilds,
-                self.cylinder_reflections)
+                self.cylinder_reflections, self.adapt_ref)
 
     def restore_state(self, state: tuple) -> None:
         (self.hood, self.reflections, self.wall_reflections, self.lists.rebuilds,
-         self.cylinder_reflections) = state
+         self.cylinder_reflections, self.adapt_ref) = state
 
     def stamp(self, clock: Clock, **changes) -> Clock:
         """``clock`` with the counters and the kept neighbour list as they are now: what a
@@ -173,7 +176,9 @@ class Solver:
                        cylinder_reflections=self.cylinder_reflections,
                        hood_t=None if h is None else h.t_ref,
                        hood_x=None if h is None else h.x_ref,
-                       hood_y=None if h is None else h.y_ref, **changes)
+                       hood_y=None if h is None else h.y_ref,
+                       adapt_x=None if self.adapt_ref is None else self.adapt_ref[0],
+                       adapt_y=None if self.adapt_ref is None else self.adapt_ref[1], **changes)
 
     def restore(self, fluid: Fluid, clock: Clock) -> None:
         """The counters and the kept neighbour list as ``clock`` holds them (a resume)."""
@@ -187,6 +192,9 @@ class Solver:
             self.hood = self.lists.restore(fluid, clock.hood_x, clock.hood_y, clock.hood_t,
                                            float(clock.t))
         self.cylinder_reflections = int(clock.cylinder_reflections)
+        if clock.adapt_x is not None:
+            self.adapt_ref = (np.asarray(clock.adapt_x, float).copy(),
+                              np.asarray(clock.adapt_y, float).copy())
 
     def invalidate(self) -> None:
         """Forget the kept neighbourhood (after a reorder: its indices no longer hold)."""
@@ -236,10 +244,16 @@ class Solver:
 
     def cylinder_report(self, fluid: Fluid, t: float) -> dict:
         """p(theta) at the boundary points, the resultant and its pair-force cross-check, on
-        the kept neighbour list moved to the fluid (``NeighbourhoodBuilder.current``)."""
+        the kept neighbour list moved to the fluid (``NeighbourhoodBuilder.current``); the
+        closest gap to the surface among the particles that carry the fluid (:meth:`counted`)."""
         hood = self.lists.current(self.hood, fluid, t)
         s = self.sources.state(fluid, t, hood)
-        return self.boundary.report(hood, fluid, s.rho, s.p, s.u, s.v, s.cylinder)
+        rep = self.boundary.report(hood, fluid, s.rho, s.p, s.u, s.v, s.cylinder)
+        if self.refinement is not None:
+            active = self.counted(fluid)
+            gap = self.cyl.signed_distance(active.x, active.y)
+            rep["gap_min_over_dx"] = float(gap.min() / self.cyl.dx) if active.n else math.nan
+        return rep
 
     def free_surface(self, fluid: Fluid, t: float) -> tuple:
         """The free-surface detection of the fluid at t (``sphref.surface.free_surface``:
@@ -257,7 +271,9 @@ class Solver:
             self.reflections += sum(counts)
             self.wall_reflections = tuple(a + b for a, b in zip(self.wall_reflections, counts))
         if self.cyl is not None and self.scheme.reflect_cylinder:
-            self.cylinder_reflections += cyl_mod.reflect_crossed(self.cyl, fluid)
+            passive = None if self.refinement is None else self.refinement.passive(fluid)
+            self.cylinder_reflections += cyl_mod.reflect_crossed(
+                self.cyl, fluid, None if passive is None else ~passive)
         b = self.box
         if b.Lx > 0.0:
             fluid.x = b.x0 + np.mod(fluid.x - b.x0, b.Lx)
@@ -291,14 +307,25 @@ class Solver:
             shift(new, r1.shift_grads, shifting.a, self.k.h if new.h is None else new.h, dt,
                   near, r1.surface)
         self.wrap(new, t + dt)
-        if self.refinement is not None and self.refinement.apart and \
-                self.lists.stale(self.hood, new, t + dt):     # the list is rebuilt next: the
-            h = self.hood                                      # buffers follow the fluid
-            adapted = self.refinement.adapt(h.x_ref, h.y_ref, new)
-            if adapted is not new:
-                self.hood = None                               # other particles: a new list
-            return adapted
+        if self.refinement is not None and self.refinement.apart:
+            return self.adapt(fluid, new, t + dt)
         return new
+
+    def adapt(self, before: Fluid, new: Fluid, t: float) -> Fluid:
+        """``new`` with the buffers of ``refine_coupling = apr`` following the fluid
+        (``Refinement.adapt``) where the neighbour list goes stale at ``new`` (it is rebuilt
+        at the next step, with the particles added and removed): since the positions of the
+        last update (``adapt_ref``; ``before``'s at the first step), the fluid has moved by
+        about the list's skin at most."""
+        if self.adapt_ref is None:
+            self.adapt_ref = (before.x.copy(), before.y.copy())
+        if not self.lists.stale(self.hood, new, t):
+            return new
+        adapted = self.refinement.adapt(*self.adapt_ref, new)
+        self.adapt_ref = (adapted.x.copy(), adapted.y.copy())
+        if adapted is not new:
+            self.hood = None                               # other particles: a new list
+        return adapted
 
     def reinitialise(self, fluid: Fluid, t: float) -> None:
         """Eq. (53) over fluid and ghosts, with the scene's kernel choice."""
@@ -314,6 +341,8 @@ class Solver:
         """Reorder the fluid arrays by cell, so that neighbours sit close in memory."""
         cells = build_cells(fluid.x, fluid.y, self.k.support, self.box)
         fluid.reorder(cells.order)
+        if self.adapt_ref is not None:
+            self.adapt_ref = tuple(q[cells.order] for q in self.adapt_ref)
         self.invalidate()
 
 

@@ -105,8 +105,8 @@ class Refinement:
     def adapt(self, x0: np.ndarray, y0: np.ndarray, after: Fluid) -> Fluid:
         """``after`` with the buffers kept up as the fluid has moved since it stood at
         (``x0``, ``y0``) (the same particles in the same order; the solver calls it when the
-        neighbour list is rebuilt, with the positions the list was built from, so a particle
-        has moved at most half the list's skin beyond them, ``sphref.neighbourhood``): each
+        neighbour list goes stale, with the positions of its last call, so a particle has
+        moved about the list's skin at most since, ``Solver.adapt``): each
         coarse particle that entered the fine zone (:meth:`in_zone`) is split (:func:`split`;
         it stays, passive once inside the region), each fine particle that left the zone
         widened by half a coarse spacing is removed (the daughters of a particle that has just

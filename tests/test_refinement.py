@@ -275,3 +275,31 @@ def test_a_cylinder_in_the_refined_region_sees_what_it_sees_in_the_uniform_fine_
     with pytest.raises(ValueError, match="refine_coupling"):
         sphref.run("hydrostatic_column", None, dx=0.05, refine_ratio=2,
                    refine_region=(0.1, 1.1, 0.1, 1.1), refine_coupling="mixed", **kw)
+
+
+def test_a_refined_run_resumes_with_the_same_bits_through_splits_and_removals(tmp_path):
+    """The Taylor-Green box with a refined square: particles cross its edges, so the buffers
+    are split and cut while the run goes on; a run resumed from its checkpoint halfway gives
+    the particles, their sizes and identities, and the series of the uninterrupted run."""
+    from sphref import io
+    from sphref.runner import Runner, resume
+    from sphref.scenes import build_scene
+    base = {"n_across": 16, "output_dt": 0.05, "series_dt": 0.01, "refine_ratio": 2,
+            "refine_region": (0.25, 0.75, 0.25, 0.75)}
+    a = Runner(build_scene("taylor_green", {**base, "t_end": 0.1}), tmp_path / "a")
+    a.start()
+    ra = a.run(progress=False)
+    b = Runner(build_scene("taylor_green", {**base, "t_end": 0.05}), tmp_path / "b")
+    b.start()
+    n0 = b.scene.fluid.n
+    b.run(progress=False)
+    _, clock = io.read_checkpoint(tmp_path / "b" / io.CHECKPOINT_FILE)   # where the buffers
+    assert np.array_equal(clock["adapt_x"], b.solver.adapt_ref[0])    # were last updated
+    assert np.array_equal(clock["adapt_y"], b.solver.adapt_ref[1])
+    rb = resume(tmp_path / "b", t_end=0.1, progress=False)
+    assert ra.fluid.pid.max() >= n0                   # particles were split on the way
+    assert rb.step == ra.step
+    for k in ("x", "y", "u", "v", "rho", "m", "h", "pid"):
+        assert np.array_equal(getattr(ra.fluid, k), getattr(rb.fluid, k)), k
+    for k in ("step", "kinetic_energy", "total_mass"):
+        assert np.array_equal(ra.series[k].to_numpy(), rb.series[k].to_numpy()), k

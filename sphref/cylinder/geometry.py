@@ -108,16 +108,20 @@ def make_cylinder(xc: float, yc: float, diameter: float, dx: float, kernel,
                     has_virtual=layout == "rings", depth=a - radii)
 
 
-def reflect_crossed(cyl: Cylinder, fluid) -> int:
+def reflect_crossed(cyl: Cylinder, fluid, counted: np.ndarray | None = None) -> int:
     """Return fluid particles that crossed the surface: r -> 2a - r, normal velocity reversed.
 
     The same rule as at the mirror walls (``wall_crossing = reflect``, ``walls.reflect_crossed``):
     the image across the (locally flat) surface continues in the fluid.  Counted in the series
     (``cylinder_reflections``): a run with crossings has not kept the fluid out by itself.
+    Returns the number returned among the particles ``counted`` (all where None: with a
+    refined region the active ones, ``sphref.refinement.Refinement.passive``; the passive
+    coarse particles around the cylinder are no part of the fluid's sums there).
     """
     inside = np.nonzero(cyl.signed_distance(fluid.x, fluid.y) < 0.0)[0]
     if inside.size == 0:
         return 0
+    n_counted = int(inside.size if counted is None else np.count_nonzero(counted[inside]))
     rx, ry = fluid.x[inside] - cyl.xc, fluid.y[inside] - cyl.yc
     r = np.hypot(rx, ry)
     nx, ny = rx / r, ry / r
@@ -127,7 +131,7 @@ def reflect_crossed(cyl: Cylinder, fluid) -> int:
     vn = fluid.u[inside] * nx + fluid.v[inside] * ny
     fluid.u[inside] -= 2.0 * vn * nx
     fluid.v[inside] -= 2.0 * vn * ny
-    return int(inside.size)
+    return n_counted
 
 
 def pressure_resultant(cyl: Cylinder, p_s: np.ndarray) -> np.ndarray:
