@@ -108,7 +108,8 @@ class Refinement:
         neighbour list goes stale, with the positions of its last call, so a particle has
         moved about the list's skin at most since, ``Solver.adapt``): each
         coarse particle that entered the fine zone (:meth:`in_zone`) is split (:func:`split`;
-        it stays, passive once inside the region), each fine particle that left the zone
+        it stays, passive once inside the region), its daughters replacing the fine buffer
+        particles in its cell (:meth:`in_cells`), each fine particle that left the zone
         widened by half a coarse spacing is removed (the daughters of a particle that has just
         entered the zone lie up to a quarter spacing outside it, r = 2).  The coarse
         particles are never removed (inside the region they are passive, ready to take over
@@ -118,6 +119,8 @@ class Refinement:
         fine = self.is_fine(after)
         enter = ~fine & self.in_zone(after.x, after.y) & ~self.in_zone(x0, y0)
         leave = fine & ~self.in_zone(after.x, after.y, 0.5 * self.dx)
+        if enter.any():            # the daughters replace the buffer particles in their cells
+            leave |= fine & self.in_cells(after, np.flatnonzero(enter))
         if not enter.any() and not leave.any():
             return after
         keep = ~leave
@@ -125,6 +128,18 @@ class Refinement:
         kids.pid = int(after.pid.max()) + 1 + np.arange(kids.n)
         return Fluid(**{k: np.concatenate([v[keep], getattr(kids, k)])
                         for k, v in after.arrays().items()})
+
+    def in_cells(self, fluid: Fluid, mothers: np.ndarray) -> np.ndarray:
+        """Whether each particle lies outside the region in the cell (side dx) of one of the
+        coarse particles ``mothers``: the fine buffer particles there are the daughters of an
+        earlier split that came back with the fluid, and the new split replaces them."""
+        near = np.zeros(fluid.n, dtype=bool)
+        d = 0.5 * self.dx
+        cand = np.flatnonzero(~self.inside(fluid.x, fluid.y))
+        hit = (np.abs(fluid.x[cand][None, :] - fluid.x[mothers][:, None]) < d) & \
+            (np.abs(fluid.y[cand][None, :] - fluid.y[mothers][:, None]) < d)
+        near[cand[hit.any(axis=0)]] = True
+        return near
 
     def passive(self, fluid: Fluid) -> np.ndarray | None:
         """The buffer particles of ``apr`` (fine ones outside the region, coarse ones inside

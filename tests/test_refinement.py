@@ -303,3 +303,26 @@ def test_a_refined_run_resumes_with_the_same_bits_through_splits_and_removals(tm
         assert np.array_equal(getattr(ra.fluid, k), getattr(rb.fluid, k)), k
     for k in ("step", "kinetic_energy", "total_mass"):
         assert np.array_equal(ra.series[k].to_numpy(), rb.series[k].to_numpy()), k
+
+
+def test_a_coarse_particle_that_comes_back_into_the_zone_leaves_no_two_fine_ones_in_one_place():
+    """The fill carried 0.9 dx to the right and back: the coarse particles at the right edge
+    leave the zone and re-enter it, their daughters that stayed within the removal margin
+    come back with them, and the new split replaces them: no two fine particles closer than
+    half the fine spacing (they would coincide), and every fine particle in the zone as at
+    the start."""
+    _, _, g, ref = apr_fill()
+    there = g.copy()
+    there.x = there.x + 0.9 * DX
+    there = ref.adapt(g.x, g.y, there)
+    back = there.copy()
+    back.x = back.x - 0.9 * DX
+    back = ref.adapt(there.x, there.y, back)
+    fine = back.h < H
+    xf, yf = back.x[fine], back.y[fine]
+    d = np.hypot(xf[:, None] - xf[None, :], yf[:, None] - yf[None, :])
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > 0.25 * DX
+    zone0 = ref.in_zone(g.x, g.y) & (g.h < H)
+    zone1 = ref.in_zone(back.x, back.y) & fine
+    assert zone0.sum() == zone1.sum()

@@ -100,10 +100,12 @@ def place_cylinder(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of=None,
 def place_in_fine(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of, placed_by,
                   refinement):
     """:func:`place_cylinder` in a fluid of two sizes (``sphref.refinement``): the cylinder
-    is placed among the fine particles alone (``kernel`` and ``dx`` are theirs), and the
-    coarse particles within two fine support radii of its surface are removed, so that no sum
-    of its boundary meets them.  Those must all lie deeper inside the refined region than
-    the coarse kernel's support (passive ones that no active coarse particle reads)."""
+    is placed among the fine particles alone (``kernel`` and ``dx`` are theirs; its boundary's
+    sums see the fine particles only, ``sphref.neighbourhood``), and the coarse particles
+    closer to its surface than half their spacing (in the body's cells) are removed.  The
+    other coarse particles stay, passive, so that the coarse lattice is whole around the body
+    where the fluid carries it out of the region.  The region must hold the cylinder with two
+    fine support radii around it (the fine fill's rings) and the coarse support beyond."""
     fine = refinement.is_fine(fluid)
     xc, yc, a = s["cylinder_x"], s["cylinder_y"], 0.5 * s["cylinder_d"]
     reach = a + 2.0 * kernel.support
@@ -116,7 +118,7 @@ def place_in_fine(fluid: Fluid, s: dict, kernel, walls, dx: float, rho_of, place
             f"settings refine_region={list(refinement.region)}, {where}: the refined region "
             f"must hold the cylinder with two fine support radii around it ({reach:.4g} m "
             f"from its centre) and the coarse support ({deep:.4g} m) beyond")
-    far = fine | (np.hypot(fluid.x - xc, fluid.y - yc) >= reach)
+    far = fine | (np.hypot(fluid.x - xc, fluid.y - yc) >= a + 0.5 * refinement.dx)
     part = Fluid.new(fluid.x[fine], fluid.y[fine], fluid.rho[fine], fluid.m[fine],
                      fluid.u[fine], fluid.v[fine])
     placed, cyl = place_cylinder(part, s, kernel, walls, dx, rho_of, placed_by)
