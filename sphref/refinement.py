@@ -12,8 +12,8 @@ How the two sizes meet is the setting ``refine_coupling``:
 * ``apr`` (the default): the adaptive particle refinement of Barcarolo et al. (2014) and
   Chiron et al. (2018).  No sum mixes the sizes: the neighbour list holds only pairs of one
   size (:func:`split_sizes`), so every particle's sums run over a lattice of its own spacing,
-  as in a run of one size.  Fine particles fill the region and a band around it as wide as
-  the fine kernel's support; coarse particles fill the whole fluid.  The fine ones outside
+  as in a run of one size.  Fine particles fill the region and a band around it wider than
+  the fine kernel's support (:func:`buffer_width`); coarse particles fill the whole fluid.  The fine ones outside
   the region and the coarse ones inside it are *passive* (:meth:`Refinement.passive`): they
   are not integrated from their own sums (which the band's edge truncates); at every stage
   their density and velocity are interpolated from the active particles of the other size
@@ -369,7 +369,7 @@ def refined_scene(s: dict, fluid: Fluid, dx: float, extent: tuple, kernel_at, de
     ratio, coupling = int(s["refine_ratio"]), s["refine_coupling"]
     refuse_unrefined_terms(s, has_cylinder)
     kernel = kernel_at(dx)
-    band = math.ceil(kernel.support / ratio / dx - 1e-9) * dx    # the fine support, whole cells
+    band = buffer_width(kernel.support / ratio, dx, ratio, kernel.h)
     ref = Refinement(region, ratio, coupling, kernel.h, kernel_at(dx / ratio), dx, band)
     fluid = refine(fluid, region, ratio, dx, kernel.h, density, band if ref.apart else None)
     fine = int((fluid.h < kernel.h).sum())
@@ -378,6 +378,18 @@ def refined_scene(s: dict, fluid: Fluid, dx: float, extent: tuple, kernel_at, de
     passive = ref.passive(fluid)
     note += ")" if passive is None else f", {int(passive.sum())} of them passive buffers)"
     return fluid, ref, [note]
+
+
+def buffer_width(fine_support: float, dx: float, ratio: int, h: float) -> float:
+    """The fine buffer's width outside the region, in whole coarse cells of ``dx``: no fine
+    particle made or removed by :meth:`Refinement.adapt` lies within the fine support of the
+    region, so that no active sum sees one appear or vanish.  A split coarse particle's
+    daughters lie up to (dx / 2)(1 - 1 / ratio) on the region's side of it, and it is split up
+    to about the neighbour list's skin (0.1 ``h``, ``sphref.neighbourhood.SKIN``) past the
+    zone's edge; removals happen half a coarse spacing beyond the zone."""
+    from .neighbourhood import SKIN
+    reach = fine_support + 0.5 * dx * (1.0 - 1.0 / ratio) + SKIN * h
+    return math.ceil(reach / dx - 1e-9) * dx
 
 
 def cylinder_spacing(refinement: Refinement | None, kernel, dx: float) -> tuple:

@@ -11,7 +11,8 @@ from sphref.neighbours import OPEN, find_neighbours
 from sphref.operators import shepard_interpolate, summation_density
 from sphref.particles import Fluid
 from sphref.passes import PairRows, SourceArrays, rates_pass, scratch_rows, velocity_pass
-from sphref.refinement import Refinement, interpolate_passive, refine, refined_region, split_sizes
+from sphref.refinement import (Refinement, buffer_width, interpolate_passive, refine,
+                               refined_region, split_sizes)
 from sphref.viscosity import FORMS, ViscousTerm
 
 DX, H_OVER_DX, R = 0.02, 1.3, 3.0
@@ -157,7 +158,7 @@ def apr_fill():
     k = make_kernel("gaussian_normalised", H, R)
     x, y = square_lattice((0.0, 0.4), (0.0, 0.4), DX)
     f = Fluid.new(x, y, 1000.0, 1000.0 * DX * DX)
-    band = np.ceil(k.support / 2 / DX - 1e-9) * DX
+    band = buffer_width(k.support / 2, DX, 2, H)
     g = refine(f, REGION, 2, DX, H, lambda x, y: np.full(x.size, 1000.0), band)
     return k, f, g, Refinement(REGION, 2, "apr", H, make_kernel("gaussian_normalised", H / 2, R),
                                DX, band)
@@ -284,19 +285,19 @@ def test_a_refined_run_resumes_with_the_same_bits_through_splits_and_removals(tm
     from sphref import io
     from sphref.runner import Runner, resume
     from sphref.scenes import build_scene
-    base = {"n_across": 16, "output_dt": 0.05, "series_dt": 0.01, "refine_ratio": 2,
+    base = {"n_across": 16, "output_dt": 0.1, "series_dt": 0.01, "refine_ratio": 2,
             "refine_region": (0.25, 0.75, 0.25, 0.75)}
-    a = Runner(build_scene("taylor_green", {**base, "t_end": 0.1}), tmp_path / "a")
+    a = Runner(build_scene("taylor_green", {**base, "t_end": 0.2}), tmp_path / "a")
     a.start()
     ra = a.run(progress=False)
-    b = Runner(build_scene("taylor_green", {**base, "t_end": 0.05}), tmp_path / "b")
+    b = Runner(build_scene("taylor_green", {**base, "t_end": 0.1}), tmp_path / "b")
     b.start()
     n0 = b.scene.fluid.n
     b.run(progress=False)
     _, clock = io.read_checkpoint(tmp_path / "b" / io.CHECKPOINT_FILE)   # where the buffers
     assert np.array_equal(clock["adapt_x"], b.solver.adapt_ref[0])    # were last updated
     assert np.array_equal(clock["adapt_y"], b.solver.adapt_ref[1])
-    rb = resume(tmp_path / "b", t_end=0.1, progress=False)
+    rb = resume(tmp_path / "b", t_end=0.2, progress=False)
     assert ra.fluid.pid.max() >= n0                   # particles were split on the way
     assert rb.step == ra.step
     for k in ("x", "y", "u", "v", "rho", "m", "h", "pid"):
@@ -326,3 +327,24 @@ def test_a_coarse_particle_that_comes_back_into_the_zone_leaves_no_two_fine_ones
     zone0 = ref.in_zone(g.x, g.y) & (g.h < H)
     zone1 = ref.in_zone(back.x, back.y) & fine
     assert zone0.sum() == zone1.sum()
+
+
+def test_no_particle_is_made_or_removed_within_the_fine_support_of_the_region():
+    """The fill carried 0.8 dx to the right, the buffers last updated 0.4 dx before (so the
+    entering coarse particles are split 0.3 dx past the zone's edge, more than the list's
+    skin lets them go): every daughter, like every fine particle removed, lies farther from
+    the region than the fine kernel's support, so no active fine particle's sums see one
+    appear or vanish."""
+    k, _, g, ref = apr_fill()
+    x0, x1, y0, y1 = REGION
+    after = g.copy()
+    after.x = after.x + 0.8 * DX
+    out = ref.adapt(after.x - 0.4 * DX, after.y, after)
+    new = ~np.isin(out.pid, g.pid)
+    gone = ~np.isin(g.pid, out.pid)
+    assert new.sum() > 0 and gone.sum() > 0
+
+    def from_region(x, y):
+        return np.maximum(np.maximum(x0 - x, x - x1), np.maximum(y0 - y, y - y1))
+    assert from_region(out.x[new], out.y[new]).min() > k.support / 2
+    assert from_region(after.x[gone], after.y[gone]).min() > k.support / 2
