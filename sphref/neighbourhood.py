@@ -13,12 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .neighbours import Neighbours, build_cells, neighbour_list, separation_array
+from .neighbours import SKIN, Neighbours, build_cells, neighbour_list, separation_array
 from .particles import Fluid, Ghosts
 from .refinement import of_size, split_sizes
 from .walls import make_ghosts, place_ghosts
-
-SKIN = 0.1  # neighbour-list skin in units of h
 
 
 @dataclass

@@ -20,6 +20,9 @@ import numpy as np
 from numba import njit, prange
 
 
+SKIN = 0.1  # the kept neighbour list's skin in units of h (sphref.neighbourhood)
+
+
 class Box(NamedTuple):
     """Periodicity of the domain: ``Lx`` (``Ly``) > 0 makes x (y) periodic on [x0, x0 + Lx)."""
 

@@ -51,7 +51,7 @@ import numpy as np
 from numba import njit, prange
 
 from .kernels import kernel_w
-from .neighbours import Neighbours, separation
+from .neighbours import SKIN, Neighbours, separation
 from .particles import Fluid
 from .scene import Param
 
@@ -385,9 +385,8 @@ def buffer_width(fine_support: float, dx: float, ratio: int, h: float) -> float:
     particle made or removed by :meth:`Refinement.adapt` lies within the fine support of the
     region, so that no active sum sees one appear or vanish.  A split coarse particle's
     daughters lie up to (dx / 2)(1 - 1 / ratio) on the region's side of it, and it is split up
-    to about the neighbour list's skin (0.1 ``h``, ``sphref.neighbourhood.SKIN``) past the
+    to about the neighbour list's skin (0.1 ``h``, ``sphref.neighbours.SKIN``) past the
     zone's edge; removals happen half a coarse spacing beyond the zone."""
-    from .neighbourhood import SKIN
     reach = fine_support + 0.5 * dx * (1.0 - 1.0 / ratio) + SKIN * h
     return math.ceil(reach / dx - 1e-9) * dx
 
