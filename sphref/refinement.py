@@ -13,13 +13,14 @@ How the two sizes meet is the setting ``refine_coupling``:
   Chiron et al. (2018).  No sum mixes the sizes: the neighbour list holds only pairs of one
   size (:func:`split_sizes`), so every particle's sums run over a lattice of its own spacing,
   as in a run of one size.  Fine particles fill the region and a band around it wider than
-  the fine kernel's support (:func:`buffer_width`); coarse particles fill the whole fluid.  The fine ones outside
-  the region and the coarse ones inside it are *passive* (:meth:`Refinement.passive`): they
-  are not integrated from their own sums (which the band's edge truncates); at every stage
-  their density and velocity are interpolated from the active particles of the other size
-  (:func:`interpolate_passive`) and they move with their corrected velocity.  After every
-  step the buffers follow the fluid (:meth:`Refinement.adapt`): a coarse particle entering
-  the fine zone is split, a fine particle leaving it is removed.  The active particles (fine
+  the fine kernel's support (:func:`buffer_width`); coarse particles fill the whole fluid.
+  The fine ones outside the region and the coarse ones inside it are *passive*
+  (:meth:`Refinement.passive`): they are not integrated from their own sums (which the
+  band's edge truncates); at every stage their density and velocity are interpolated from
+  the active particles of the other size (:func:`interpolate_passive`) and they move with
+  their corrected velocity.  Whenever the neighbour list goes stale the buffers follow the
+  fluid (:meth:`Refinement.adapt`): a coarse particle that entered the fine zone is split,
+  a fine particle that left it is removed.  The active particles (fine
   inside the region, coarse outside) carry the fluid's mass; the series count them only.  A
   cylinder in the region takes the fine particles' kernel (``sphref.cylinder.fill``).
 * ``mixed``: every pair interacts, a pair of different sizes through the kernel of
