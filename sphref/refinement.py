@@ -158,20 +158,6 @@ class Refinement:
         return Fluid(**{k: v[keep] for k, v in fluid.arrays().items()})
 
 
-def row_queries(nb: Neighbours) -> np.ndarray:
-    """The query a of each entry of the rows of ``nb``."""
-    return np.repeat(np.arange(nb.start.size - 1), np.diff(nb.start))
-
-
-def cut_rows(nb: Neighbours, a: np.ndarray, keep: np.ndarray) -> Neighbours:
-    """The rows of ``nb`` cut to the entries where ``keep`` is true (``a``: each entry's query,
-    :func:`row_queries`)."""
-    nq = nb.start.size - 1
-    start = np.zeros(nq + 1, dtype=nb.start.dtype)
-    np.cumsum(np.bincount(a[keep], minlength=nq), out=start[1:])
-    return Neighbours(start, np.ascontiguousarray(nb.index[keep]), nb.cells)
-
-
 def split_sizes(nb: Neighbours, hs: np.ndarray, x: np.ndarray, y: np.ndarray, box,
                 reach: np.ndarray) -> tuple[Neighbours, Neighbours]:
     """The neighbour rows of the queries (the fluid) split by size: the pairs of one size
@@ -222,7 +208,12 @@ def _split_rows(start, index, hs, x, y, box, reach):
 def of_size(nb: Neighbours, hs: np.ndarray, h: float) -> Neighbours:
     """The rows of ``nb`` cut to the sources of smoothing length ``h`` (a cylinder's points
     in a refined region see the fine particles alone)."""
-    return cut_rows(nb, row_queries(nb), hs[nb.index] == h)
+    keep = hs[nb.index] == h
+    nq = nb.start.size - 1
+    a = np.repeat(np.arange(nq), np.diff(nb.start))          # each entry's query
+    start = np.zeros(nq + 1, dtype=nb.start.dtype)
+    np.cumsum(np.bincount(a[keep], minlength=nq), out=start[1:])
+    return Neighbours(start, np.ascontiguousarray(nb.index[keep]), nb.cells)
 
 
 @njit(cache=True, parallel=True)
