@@ -260,7 +260,7 @@ LATER_SETTINGS = {"kernel_eval": "exact", "c0_factor": 1.0, "pressure_gradient":
                   "probes": (), "shifting_surface": "skip",
                   "wall_repulsion": "none", "wall_repulsion_reach": 0.25,
                   "refine_ratio": 1, "refine_region": (),
-                  "refine_coupling": "apr"}
+                  "refine_coupling": "apr", "stabilisation": "auto"}
 # Settings spelt 0 for "automatic" before they took "auto" (sphref.scene.Param.auto): their
 # identity keeps the old spelling, so runs and study rows stored then are still found.
 AUTO_WAS = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers": 0,

@@ -115,6 +115,13 @@ AUTO = "auto"   # a setting derived from the others (Param.auto); never 0 for "a
 VISCOSITIES = tuple(VISCOUS_FORMS)                         # sphref.viscosity
 DENSITY_FILTERS = ("auto", "reinit", "none", *DIFFUSION_FORMS)   # eq. (53) or sphref.diffusion
 SHIFTINGS = ("auto", "none", "lind2012")                  # sphref.shifting
+STABILISATIONS = ("auto", "ordered", "paper")             # what the auto terms resolve to
+STABILISATION_DOC = ("what viscosity, density_filter and shifting resolve to where they are "
+                     "auto: ordered (Monaghan's artificial viscosity with alpha = 0.01, "
+                     "antuono2010 density diffusion, lind2012 shifting: the terms that keep "
+                     "the particles in order, docs/choices.md) or paper (inviscid, eq. 53 "
+                     "every reinit_every steps, no shifting); auto = ordered with a cylinder, "
+                     "paper without")
 SHIFTING_REGIONS = ("fluid", "cylinder")
 CYLINDER_FILLS = ("rings", "packed", "lattice")           # sphref.cylinder.fill
 CYLINDER_FILL_MASSES = ("area", "lattice")                # sphref.cylinder.fill.ring_volume
@@ -133,11 +140,12 @@ SOLVER_PARAMS = (
     Param("rho0", 1000.0, "kg/m^3", "reference density", 1.0, 1e5),
     Param("gamma", 7.0, "-", "Tait exponent of eq. (6)", 1.0, 10.0),
     Param("gravity", 9.81, "m/s^2", "gravitational acceleration g, b = (0, -g)", 0.0, 100.0),
+    Param("stabilisation", "auto", "-", STABILISATION_DOC, choices=STABILISATIONS),
     Param("viscosity", "auto", "-",
           "viscous force: none, szmidt2014 (the paper, eqs. 46-47), szmidt2014_rescaled (x 4/5), "
           "morris1997, monaghan1992; auto = monaghan1992 as an artificial viscosity (alpha "
-          "0.01, free slip at the cylinder) with a cylinder, none without (docs/cylinder.md "
-          "section 10)", choices=("auto", *VISCOSITIES)),
+          "0.01, free slip at the cylinder) under stabilisation = ordered, none under paper "
+          "(docs/cylinder.md section 10)", choices=("auto", *VISCOSITIES)),
     Param("mu", 1.0e-3, "Pa s", "dynamic viscosity (water: 1.0e-3) when viscosity is not none",
           0.0, 1e6),
     Param("alpha", AUTO, "-", "Monaghan (1992) alpha; auto: 0.01 where viscosity = auto chose "
@@ -170,11 +178,12 @@ SOLVER_PARAMS = (
           "density treatment beside eq. (50): reinit (eq. 53 every reinit_every steps, the "
           "paper), molteni2009 or antuono2010 (delta-SPH density diffusion; antuono2010 is "
           "exact for a linear density, so a resting column stays at rest), none; auto = "
-          "antuono2010 with a cylinder, reinit without", choices=DENSITY_FILTERS),
+          "antuono2010 under stabilisation = ordered, reinit under paper",
+          choices=DENSITY_FILTERS),
     Param("delta", 0.1, "-", "delta of the density diffusion, D = delta h c0 sum ...", 0.0, 1.0),
     Param("shifting", "auto", "-", "particle shifting after each step: none, lind2012 (Lind et "
-          "al. 2012, with Taylor-corrected u, v, rho); auto = lind2012 with a cylinder, none "
-          "without", choices=SHIFTINGS),
+          "al. 2012, with Taylor-corrected u, v, rho); auto = lind2012 under stabilisation = "
+          "ordered, none under paper", choices=SHIFTINGS),
     Param("shifting_a", 6.0, "-", "Lind et al. (2012) coefficient A of D = A h |u|max dt", 0.0, 100.0),
     Param("shifting_region", "cylinder", "-", "shifted particles: cylinder (within 8 dx of the "
           "cylinder's surface) or fluid (everywhere)", choices=SHIFTING_REGIONS),
@@ -211,36 +220,45 @@ SOLVER_PARAMS = (
 SOLVER_DEFAULTS = {p.name: p.default for p in SOLVER_PARAMS}
 
 
+def ordered(s: dict, has_cylinder: bool) -> bool:
+    """Whether the auto terms take the ordered scheme (``stabilisation``; auto: with a cylinder,
+    where its fill seeds the disorder, docs/cylinder.md sections 9-10; a scene may declare
+    another default, as the resting column declares ordered)."""
+    choice = s.get("stabilisation", AUTO)
+    return has_cylinder if choice == AUTO else choice == "ordered"
+
+
 def resolve_filters(s: dict, has_cylinder: bool) -> tuple[str, str]:
-    """(density filter, shifting) with ``auto`` resolved: the cylinder's best measured scheme
-    (docs/choices.md) where there is a cylinder, the paper's (eq. 53, no shifting) elsewhere,
-    so that a scene without a cylinder keeps its bits."""
+    """(density filter, shifting) with ``auto`` resolved by :func:`ordered`: antuono2010 and
+    lind2012 under the ordered scheme (docs/choices.md), the paper's eq. (53) and no shifting
+    under the paper's."""
+    keep = ordered(s, has_cylinder)
     density = s.get("density_filter", "reinit")
     if density == "auto":
-        density = "antuono2010" if has_cylinder else "reinit"
+        density = "antuono2010" if keep else "reinit"
     shifting = s.get("shifting", "none")
     if shifting == "auto":
-        shifting = "lind2012" if has_cylinder else "none"
+        shifting = "lind2012" if keep else "none"
     return density, shifting
 
 
-# The artificial viscosity that viscosity = auto gives a scene with a cylinder: the square
-# lattice under a hydrostatic head is a linearly unstable equilibrium of the inviscid scheme
-# (docs/cylinder.md section 9), and a cylinder's fill seeds it at a tenth of dx; alpha = 0.01 is
-# the value in common use for water waves (Crespo et al. 2015, DualSPHysics).  It is a numerical
-# dissipation, not the fluid's viscosity: the cylinder stays free-slip for it (cylinder_slip).
+# The artificial viscosity of the ordered scheme: the square lattice under a hydrostatic head is
+# a linearly unstable equilibrium of the inviscid scheme (docs/cylinder.md section 9), and any
+# disorder (a cylinder's fill, a jitter) seeds it; alpha = 0.01 is the value in common use for
+# water waves (Crespo et al. 2015, DualSPHysics).  It is a numerical dissipation, not the fluid's
+# viscosity: the cylinder stays free-slip for it (cylinder_slip).
 ARTIFICIAL_ALPHA = 0.01
 PHYSICAL_VISCOSITIES = ("szmidt2014", "szmidt2014_rescaled", "morris1997")
 
 
 def resolve_viscosity(s: dict, has_cylinder: bool) -> tuple[str, object]:
-    """(viscosity, alpha) with ``auto`` resolved: Monaghan's (1992) artificial viscosity with
-    alpha = ARTIFICIAL_ALPHA (unless alpha is set) where there is a cylinder, none elsewhere,
-    so that a scene without a cylinder keeps its bits."""
+    """(viscosity, alpha) with ``auto`` resolved by :func:`ordered`: Monaghan's (1992)
+    artificial viscosity with alpha = ARTIFICIAL_ALPHA (unless alpha is set) under the ordered
+    scheme, none under the paper's."""
     viscosity, alpha = s.get("viscosity", "none"), s.get("alpha", AUTO)
     if viscosity != "auto":
         return viscosity, alpha
-    if not has_cylinder:
+    if not ordered(s, has_cylinder):
         return "none", alpha
     return "monaghan1992", ARTIFICIAL_ALPHA if alpha == AUTO else alpha
 

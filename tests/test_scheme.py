@@ -22,8 +22,17 @@ def test_off_is_none_never_a_zero_coefficient():
 
 
 def test_the_defaults_resolved_per_scene():
+    # the resting column declares the ordered scheme, with shifting in the whole fluid; the
+    # paper's scheme is one setting away
     column = scheme_of(build_scene("hydrostatic_column", {}))
-    assert column.density == Reinit(30, "shepard") and column.shifting is None
+    assert isinstance(column.density, Diffusion) and column.density.renormalised
+    assert (column.viscous.name, column.viscous.alpha) == ("monaghan1992", 0.01)
+    assert (column.shifting.region, column.shifting.surface) == ("fluid", "skip")
+    paper = scheme_of(build_scene("hydrostatic_column", {"stabilisation": "paper"}))
+    assert paper.density == Reinit(30, "shepard") and paper.shifting is None
+    assert paper.viscous is None
+    dam = scheme_of(build_scene("dam_break", {}))
+    assert dam.density == Reinit(30, "shepard") and dam.shifting is None and dam.viscous is None
     stream = scheme_of(build_scene("cylinder_stream", {"d_over_dx": 10}))
     assert isinstance(stream.density, Diffusion) and stream.density.renormalised
     assert stream.density.coef == pytest.approx(0.1 * stream.c0 * 1.3 * 0.01)
@@ -35,10 +44,25 @@ def test_the_defaults_resolved_per_scene():
     assert mon.alpha == pytest.approx(8.0 * 1e-6 / (1.3 * (1e-3 / 40) * c0))
 
 
-def test_viscosity_auto_is_an_artificial_viscosity_with_a_cylinder_only():
-    # without a cylinder auto is none: the scene keeps its bits (no viscous loop at all)
-    assert scheme_of(build_scene("hydrostatic_column", {})).viscous is None
+def test_stabilisation_says_what_the_auto_terms_resolve_to():
+    # auto: the ordered scheme with a cylinder, the paper's without (no viscous loop at all)
     assert scheme_of(build_scene("dam_break", {})).viscous is None
+    dam = scheme_of(build_scene("dam_break", {"stabilisation": "ordered"}))
+    assert (dam.viscous.name, dam.viscous.alpha) == ("monaghan1992", 0.01)
+    assert isinstance(dam.density, Diffusion) and dam.shifting.region == "cylinder"
+    flume = scheme_of(build_scene("cylinder_flume", {"stabilisation": "paper"}))
+    assert flume.viscous is None and flume.shifting is None
+    assert flume.density == Reinit(30, "shepard")
+    # a term that is set is kept whatever stabilisation says
+    dam = scheme_of(build_scene("dam_break", {"stabilisation": "ordered", "shifting": "none",
+                                              "density_filter": "reinit"}))
+    assert dam.shifting is None and dam.density == Reinit(30, "shepard")
+    assert dam.viscous.name == "monaghan1992"
+    with pytest.raises(ValueError, match="stabilisation"):
+        build_scene("dam_break", {"stabilisation": "delta"})
+
+
+def test_viscosity_auto_is_an_artificial_viscosity_under_the_ordered_scheme():
     # with one: Monaghan (1992) with alpha = 0.01, the cylinder free-slip in the viscous term
     col = {"dx": 0.05, "cylinder": "marrone2011", "cylinder_x": 0.5, "cylinder_y": 0.5,
            "cylinder_d": 0.4}

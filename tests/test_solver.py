@@ -72,7 +72,8 @@ def numpy_step(f, dt, prm):
 
 
 def test_one_step_against_numpy(rng):
-    sc = build_scene("hydrostatic_column", {"dx": 0.05, "depth": 0.5, "width": 0.6})
+    sc = build_scene("hydrostatic_column", {"dx": 0.05, "depth": 0.5, "width": 0.6,
+                                            "stabilisation": "paper"})   # eqs. 50-53 only
     f = sc.fluid.copy()
     f.u = rng.normal(0, 0.05, f.n)
     f.v = rng.normal(0, 0.05, f.n)
@@ -100,7 +101,9 @@ def periodic_fluid(rng, n_side=16, L=1.0):
 
 def test_momentum_conserved_in_a_periodic_box(rng):
     f, dx = periodic_fluid(rng)
-    sc = build_scene("hydrostatic_column", {"dx": dx, "gravity": 0.0, "c0": 10.0})
+    # the paper's scheme: every pair term antisymmetric (shifting's Taylor correction is not)
+    sc = build_scene("hydrostatic_column", {"dx": dx, "gravity": 0.0, "c0": 10.0,
+                                            "stabilisation": "paper"})
     sc.fluid, sc.walls, sc.box = f, [], periodic_box((0, 1), (0, 1))
     solver = Solver(sc)
     p0 = np.array([np.sum(f.m * f.u), np.sum(f.m * f.v)])
@@ -301,3 +304,19 @@ def test_row_pairs_keeps_the_pairs_within_the_support_in_the_order_of_the_list()
         q2 = (dx[inside] ** 2 + dy[inside] ** 2) / k.h ** 2
         assert np.allclose(e[:J], np.exp(-q2), rtol=1e-14, atol=0)   # exp_minus: within 1 ulp
     assert skipped > 0                     # the skin held entries to drop
+
+
+def test_a_jittered_column_comes_to_rest_under_the_defaults():
+    """The resting column's stability requirement on the column of ``hydrostatic_jitter``
+    (H = 0.5 m, H/dx = 40): a lattice jittered by 10 % of dx sets it moving at about 2 j of
+    sqrt(g H) (the paper's inviscid scheme keeps 9-11 %); the defaults' ordered scheme damps it
+    to at most 2 % of sqrt(g H) by 2 s, with no wall crossing and the mass exact."""
+    sc = build_scene("hydrostatic_column", {"depth": 0.5, "width": 0.5, "dx": 0.0125,
+                                            "t_end": 2.0, "lattice_jitter": 0.1, "seed": 1,
+                                            "series_dt": 0.05})
+    res = Runner(sc).run(progress=False)
+    speed = np.hypot(res.fluid.u, res.fluid.v).max() / np.sqrt(9.81 * 0.5)
+    assert res.series["max_speed"].max() / np.sqrt(9.81 * 0.5) > 0.02   # set moving past it
+    assert speed <= 0.02
+    assert res.series["wall_reflections"].iloc[-1] == 0
+    assert res.fluid.m.sum() == sc.fluid.m.sum()

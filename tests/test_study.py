@@ -411,6 +411,8 @@ def test_a_stored_run_keeps_its_identity_when_a_setting_is_added_or_auto_spelt_o
             s.pop(k, None)
         return {**s, "viscosity": "none", "cylinder_sampling": "mls"}
     assert stored_as(older)[1] == []
+    # stored before stabilisation existed: auto, the paper's scheme without a cylinder
+    assert stored_as(lambda s: {k: v for k, v in s.items() if k != "stabilisation"})[1] == []
     table2, todo = stored_as(lambda s: {**s, "dx": 0.04})
     assert len(todo) == len(study.runs())
     assert "dx: stored 0.04, now 0.05" in why_pending(study, table2, todo)

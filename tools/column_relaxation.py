@@ -2,8 +2,9 @@
 ...]``: the resting column under damped relaxation, then released: does it come to rest?
 
 The column of docs/cylinder.md section 6 (H = 0.45 m, width 0.5 m, dx = 0.01 m, the lattice
-jittered by 0.02 dx; NAME=VALUE overrides any ``hydrostatic_column`` setting, e.g.
-``density_filter=none xsph_eps=0`` for the conservative scheme of eqs. 50-51 alone).  For
+jittered by 0.02 dx, the paper's scheme, ``stabilisation = paper``; NAME=VALUE overrides any
+``hydrostatic_column`` setting, e.g. ``density_filter=none xsph_eps=0`` for the conservative
+scheme of eqs. 50-51 alone, ``stabilisation=ordered`` for the column's default scheme).  For
 ``--settle`` seconds every velocity is multiplied by exp(-dt / tau) after each step (as
 ``Runner.settle`` does), then it runs ``--free`` seconds undamped.  Printed every 0.1 s: the
 largest and RMS speed over sqrt(g H), and the total energy (kinetic, gravitational and the
@@ -23,7 +24,8 @@ from sphref.clock import Clock
 from sphref.runner import Runner
 from sphref.scenes import build_scene
 
-COLUMN = {"depth": 0.45, "width": 0.5, "dx": 0.01, "lattice_jitter": 0.02, "t_end": 0.0}
+COLUMN = {"depth": 0.45, "width": 0.5, "dx": 0.01, "lattice_jitter": 0.02, "t_end": 0.0,
+          "stabilisation": "paper"}
 
 
 def energies(fluid, scheme, g: float) -> tuple[float, float, float]:

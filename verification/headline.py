@@ -43,6 +43,8 @@ RESULTS = (
     ("resting column with a cylinder, largest speed at 2 s over sqrt(g H)",
      "hydrostatic_column", "hydrostatic", "max_speed_over_sqrt_gH", "cylinder=marrone2011",
      PERCENT),
+    ("resting column from a lattice jittered by 2 % of dx, largest speed at 2 s over sqrt(g H)",
+     "hydrostatic_column", "hydrostatic", "max_speed_over_sqrt_gH", "jitter=0.02", PERCENT),
     ("resting column, particles returned across a wall", "hydrostatic_column", "hydrostatic",
      "wall_crossings", None, "{:.0f}"),
     ("stream past the cylinder, D/dx = 40: force against the reference", "potential_flow_cylinder",

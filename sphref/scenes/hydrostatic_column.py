@@ -10,7 +10,8 @@ from ..cylinder.fill import place_cylinder
 from ..momentum import body_force
 from ..particles import Fluid
 from ..refinement import REFINE_PARAMS, cylinder_spacing, refined_scene
-from ..scene import CYLINDER_PARAMS, Param, Scene, lattice_mass, scene, settle_params
+from ..scene import CYLINDER_PARAMS, SHIFTING_REGIONS, STABILISATION_DOC, STABILISATIONS, \
+    Param, Scene, lattice_mass, scene, settle_params
 from ..walls import SLIPS
 from .common import resting_water, scene_kernel, tank_walls
 
@@ -25,6 +26,11 @@ from .common import resting_water, scene_kernel, tank_walls
     Param("lattice_jitter", 0.0, "dx", "RMS random displacement of the initial lattice (a seed "
           "of disorder; 0 = the perfect lattice)", 0.0, 0.3),
     Param("seed", 1, "-", "random seed of lattice_jitter", 0, 2**31 - 1),
+    Param("stabilisation", "ordered", "-", "ordered (default here: a disorder of the lattice "
+          "decays, docs/choices.md, 'The ordered scheme'); " + STABILISATION_DOC,
+          choices=STABILISATIONS),
+    Param("shifting_region", "fluid", "-", "shifted particles: fluid (default here) or "
+          "cylinder", choices=SHIFTING_REGIONS),
     *CYLINDER_PARAMS,
     *REFINE_PARAMS,
     *settle_params(0.0),
@@ -39,7 +45,11 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     they stay.  ``lattice_jitter`` displaces each particle by a seeded normal random vector of
     that RMS (in dx) per component (kept dx/10 inside the walls), with the density of the
     column at its new height: on the perfect lattice symmetry alone keeps the particles still;
-    a jitter asks whether the arrangement is a stable equilibrium of the scheme.
+    a jitter asks whether the arrangement is a stable equilibrium of the scheme.  The column
+    runs the ordered scheme by default (``stabilisation = ordered``: Monaghan's artificial
+    viscosity, delta-SPH and shifting in the whole fluid), under which a jitter's motion
+    decays; ``stabilisation = paper`` is the paper's inviscid
+    scheme.
     ``refine_ratio`` and ``refine_region`` fill a region with finer particles
     (``sphref.refinement``): the column with particles of two sizes should stay as still.
     """

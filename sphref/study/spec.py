@@ -102,16 +102,17 @@ def scene_spec(scene: str):
 # Settings added after study rows were first stored, with the value that gives the behaviour of
 # a row stored before they existed (an absent setting reads as it).
 STORED_BEFORE = {"settle": 0.0, "cylinder_fill_mass": "lattice", "cylinder_carry_depth": 2.0,
-                 "cylinder_slip": "auto", "probes": ()}
+                 "cylinder_slip": "auto", "probes": (), "stabilisation": "auto"}
 
 
 def run_identity(resolved: dict) -> dict:
     """The settings that decide what a study's run computes: ``auto`` resolved to what it means
-    for this run (``viscosity``, ``density_filter``, ``shifting``, ``cylinder_slip``: a scene
-    without a cylinder is inviscid and unshifted under ``auto`` as under ``none``), settings
-    that do nothing in this run left out (the cylinder's without a cylinder, ``alpha`` without
-    Monaghan's viscosity, ``mu`` without any, ``settle_tau`` without settling, the carry depth
-    without carried sampling), and a setting a stored row lacks read as ``STORED_BEFORE``.  Adding
+    for this run (``viscosity``, ``density_filter``, ``shifting`` by ``stabilisation``,
+    ``cylinder_slip``: under the paper's scheme a run is inviscid and unshifted under ``auto``
+    as under ``none``), settings that do nothing in this run left out (``stabilisation`` once
+    resolved, the cylinder's without a cylinder, ``alpha`` without Monaghan's viscosity, ``mu``
+    without any, the shifting's settings without shifting, ``settle_tau`` without settling,
+    the carry depth without carried sampling), and a setting a stored row lacks read as ``STORED_BEFORE``.  Adding
     a setting whose default keeps the old behaviour, or spelling a default differently, keeps a
     run's identity; changing what a run computes changes it."""
     from ..io import AUTO_WAS, identity
@@ -127,6 +128,9 @@ def run_identity(resolved: dict) -> dict:
     if has_cylinder:
         p["cylinder_slip"] = "no" if cylinder_no_slip(p) else "free"
     inert = {k for k in p if k.startswith("cylinder_")} if not has_cylinder else set()
+    inert.add("stabilisation")                  # resolved into the three terms above
+    if p.get("shifting") == "none":
+        inert |= {"shifting_a", "shifting_region", "shifting_surface"}
     if p.get("viscosity") != "monaghan1992":
         inert.add("alpha")
     if p.get("viscosity") == "none":

@@ -26,7 +26,8 @@ LONG_AT = 20  # H/dx of the long stability run
 CYLINDER_D = 0.2
 CYLINDER_FROM = 40
 CYLINDER = {"cylinder": "marrone2011", "cylinder_x": 0.5 * WIDTH, "cylinder_y": 0.5 * DEPTH,
-            "cylinder_d": CYLINDER_D, "cylinder_pressure": "balance", "cylinder_fill": "packed"}
+            "cylinder_d": CYLINDER_D, "cylinder_pressure": "balance", "cylinder_fill": "packed",
+            "shifting_region": "cylinder"}         # the cylinder scenes' scheme
 
 
 def exact_incompressible(y):
@@ -81,7 +82,9 @@ def measure(method: str, variant: dict, n: int):
 METHOD_SETTINGS = {"hydrostatic": {"mirror_pressure": "hydrostatic"},
                    "copy": {"mirror_pressure": "copy"},
                    "hydrostatic_repulsion": {"mirror_pressure": "hydrostatic",
-                                             "wall_repulsion": "monaghan1994"}}
+                                             "wall_repulsion": "monaghan1994"},
+                   "hydrostatic_paper_scheme": {"mirror_pressure": "hydrostatic",
+                                                "stabilisation": "paper"}}
 METHODS = tuple(METHOD_SETTINGS)
 JITTER = 0.02   # RMS displacement of the jittered lattice [dx]
 VARIANTS = tuple({"sound_speed": c, "duration": d, "jitter": 0.0, "cylinder": "none"}
@@ -105,6 +108,13 @@ linearly and remove that error.  The free surface loses half the kernel support,
 layer keeps an O(h) error with either choice; the global L2 error should fall at about first
 order.  The paper's P0 = 1e3 Pa gives c0 = 2.65 m/s < sqrt(g H) = 3.1 m/s at H = 1 m: the
 column itself compresses by (1 + (gamma-1) g H / c0^2)^(1/(gamma-1)) - 1 = 45 %.
+The square lattice under the hydrostatic head is an equilibrium of the scheme but not a stable
+one (docs/cylinder.md section 9): a disorder of j dx releases a motion of the order of
+j sqrt(g H) at every resolution (the pressure force on a displaced particle, of order
+rho0 g H j / dx per unit volume, acting over j dx), which the paper's inviscid scheme keeps.
+The defaults' artificial viscosity (alpha = 0.01) damps the lattice-scale part at a rate of
+about alpha c0 h k^2 / 8 with k ~ pi / dx, which grows as 1 / dx, and shifting moves the
+particles back towards order: the jittered column's speed at 2 s should fall with resolution.
 """
 
 EXPECTATIONS = tuple(
@@ -167,8 +177,10 @@ def findings(df):
         out.append(f"lattice jittered by {JITTER} dx (RMS): max|v| at t = {T_END:g} s in % of "
                    f"sqrt(gH): {parts}. The square lattice is not a stable arrangement of the "
                    "scheme under the hydrostatic pressure: any disorder (a jitter, a cylinder's "
-                   "fill) seeds a rearrangement of the whole column, which the inviscid scheme "
-                   "does not damp (docs/cylinder.md, section 6).")
+                   "fill) seeds a rearrangement of the whole column, which the paper's inviscid "
+                   "scheme (hydrostatic_paper_scheme) does not damp and the ordered scheme of "
+                   "the defaults (artificial viscosity, delta-SPH, shifting in the whole fluid) "
+                   "damps (docs/choices.md, 'The ordered scheme').")
     c = df[df["v_cylinder"] != "none"].sort_values("resolution")
     if not c.empty:
         parts = ", ".join(f"H/dx={int(r.resolution)} (D/dx = "
@@ -176,8 +188,8 @@ def findings(df):
                           f"{100 * r.max_speed_over_sqrt_gH:.3f} % at {T_END:g} s (peak "
                           f"{100 * r.peak_speed_over_sqrt_gH:.3f} %)" for r in c.itertuples())
         out.append(f"with a cylinder (D = {CYLINDER_D:g} m at the centre, marrone2011, balance "
-                   f"pressure, packed fill, the scheme auto resolves for a cylinder: Monaghan's "
-                   f"artificial viscosity alpha = 0.01, antuono2010, shifting): max|v| in % of "
+                   f"pressure, packed fill, the cylinder scenes' scheme: Monaghan's artificial "
+                   f"viscosity alpha = 0.01, antuono2010, shifting near the cylinder): max|v| in % of "
                    f"sqrt(gH): {parts} (docs/cylinder.md sections 9-10).")
     long = df[df["v_duration"] == "long"]
     for r in long.itertuples():
