@@ -260,7 +260,7 @@ LATER_SETTINGS = {"kernel_eval": "exact", "c0_factor": 1.0, "pressure_gradient":
                   "probes": (), "shifting_surface": "skip",
                   "wall_repulsion": "none", "wall_repulsion_reach": 0.25,
                   "refine_ratio": 1, "refine_region": (),
-                  "refine_coupling": "apr", "stabilisation": "auto"}
+                  "refine_coupling": "apr", "refine_motion": "fixed", "stabilisation": "auto"}
 # Settings spelt 0 for "automatic" before they took "auto" (sphref.scene.Param.auto): their
 # identity keeps the old spelling, so runs and study rows stored then are still found.
 AUTO_WAS = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers": 0,
@@ -270,8 +270,12 @@ AUTO_WAS = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers":
 def identity(params: dict) -> dict:
     """The settings that identify a run: ``params`` less the LATER_SETTINGS at their old value,
     with ``auto`` spelt as it was stored before (AUTO_WAS)."""
+    def at_old_value(k, v):           # a tuple setting reads back from JSON as a list
+        old = LATER_SETTINGS[k]
+        return (list(v) == list(old)) if isinstance(old, tuple) and isinstance(v, (list, tuple)) \
+            else v == old
     return {k: (AUTO_WAS[k] if v == "auto" and k in AUTO_WAS else v) for k, v in params.items()
-            if not (k in LATER_SETTINGS and v == LATER_SETTINGS[k])}
+            if not (k in LATER_SETTINGS and at_old_value(k, v))}
 
 
 def params_hash(params: dict) -> str:

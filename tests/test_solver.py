@@ -273,6 +273,11 @@ def test_a_setting_added_later_keeps_the_identity_of_stored_runs():
     p = {"dx": 0.01, "cfl": 0.25}
     assert io.params_hash({**p, "kernel_eval": "exact"}) == io.params_hash(p)
     assert io.params_hash({**p, "kernel_eval": "table"}) != io.params_hash(p)
+    # a tuple setting at its old value, spelt as a list (as a study row's JSON reads back)
+    for later in ({"refine_region": []}, {"refine_region": ()}, {"refine_motion": "fixed"},
+                  {"probes": []}, {"stabilisation": "auto"}):
+        assert io.identity({**p, **later}) == p
+    assert io.identity({**p, "refine_region": [0.0, 1.0, 0.0, 1.0]}) != p
 
 
 def test_row_pairs_keeps_the_pairs_within_the_support_in_the_order_of_the_list():
