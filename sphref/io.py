@@ -269,13 +269,10 @@ AUTO_WAS = {"alpha": 0.0, "c0": 0.0, "dt": 0.0, "threads": 0, "cylinder_layers":
 
 def identity(params: dict) -> dict:
     """The settings that identify a run: ``params`` less the LATER_SETTINGS at their old value,
-    with ``auto`` spelt as it was stored before (AUTO_WAS)."""
-    def at_old_value(k, v):           # a tuple setting reads back from JSON as a list
-        old = LATER_SETTINGS[k]
-        return (list(v) == list(old)) if isinstance(old, tuple) and isinstance(v, (list, tuple)) \
-            else v == old
+    with ``auto`` spelt as it was stored before (AUTO_WAS); a tuple compares as the list a
+    stored row's JSON reads back as."""
     return {k: (AUTO_WAS[k] if v == "auto" and k in AUTO_WAS else v) for k, v in params.items()
-            if not (k in LATER_SETTINGS and at_old_value(k, v))}
+            if not (k in LATER_SETTINGS and _plain(v) == _plain(LATER_SETTINGS[k]))}
 
 
 def params_hash(params: dict) -> str:

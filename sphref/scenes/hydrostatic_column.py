@@ -48,8 +48,7 @@ def hydrostatic_column(*, depth, width, dx, wall_slip, t_end, lattice_jitter, se
     a jitter asks whether the arrangement is a stable equilibrium of the scheme.  The column
     runs the ordered scheme by default (``stabilisation = ordered``: Monaghan's artificial
     viscosity, delta-SPH and shifting in the whole fluid), under which a jitter's motion
-    decays; ``stabilisation = paper`` is the paper's inviscid
-    scheme.
+    decays; ``stabilisation = paper`` is the paper's inviscid scheme.
     ``refine_ratio`` and ``refine_region`` fill a region with finer particles
     (``sphref.refinement``): the column with particles of two sizes should stay as still.
     """

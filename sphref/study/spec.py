@@ -112,9 +112,9 @@ def run_identity(resolved: dict) -> dict:
     as under ``none``), settings that do nothing in this run left out (``stabilisation`` once
     resolved, the cylinder's without a cylinder, ``alpha`` without Monaghan's viscosity, ``mu``
     without any, the shifting's settings without shifting, ``settle_tau`` without settling,
-    the carry depth without carried sampling), and a setting a stored row lacks read as ``STORED_BEFORE``.  Adding
-    a setting whose default keeps the old behaviour, or spelling a default differently, keeps a
-    run's identity; changing what a run computes changes it."""
+    the carry depth without carried sampling), and a setting a stored row lacks read as
+    ``STORED_BEFORE``.  Adding a setting whose default keeps the old behaviour, or spelling a
+    default differently, keeps a run's identity; changing what a run computes changes it."""
     from ..io import AUTO_WAS, identity
     from ..scene import AUTO, cylinder_no_slip, resolve_filters, resolve_viscosity
     p = {**STORED_BEFORE, **resolved}
